@@ -1,0 +1,224 @@
+"""Roof profiles in the greenhouse cross-section.
+
+Coordinates: ``y`` [m] horizontal across the span, from the front foot (``y = 0``) towards the
+ridge; ``z`` [m] up. The shaft axis is the world ``x`` axis (along the greenhouse length).
+
+A profile is the surface the quilt lies on, measured by the arc-length coordinate ``u`` [m]
+from the ridge (``u = 0``, where the quilt's top row is fixed) down the roof to the front foot
+(``u = roof_length_m``) and on along the flat ground apron in front of the foot
+(``u = roof_length_m + apron_m``). The roof must be convex (slope never increasing towards the
+ridge), which every arched greenhouse roof is, so that one convex collision body represents it.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from quiltroll.errors import ScenarioError
+
+_ARC_SAMPLES = 4001
+
+
+@dataclass(frozen=True)
+class Arc:
+    """Circle through the foot ``(0, 0)`` and the ridge ``(span, height)`` with a given ridge slope.
+
+    Fields: ``center_yz`` [m], ``radius_m`` [m], ``foot_slope_rad`` and ``ridge_slope_rad`` [rad].
+    """
+
+    center_yz: tuple[float, float]
+    radius_m: float
+    foot_slope_rad: float
+    ridge_slope_rad: float
+
+    @property
+    def length_m(self) -> float:
+        """Arc length :math:`R (\\alpha_{foot} - \\alpha_{ridge})` [m]."""
+        return self.radius_m * (self.foot_slope_rad - self.ridge_slope_rad)
+
+
+def fit_arc(span_m: float, height_m: float, ridge_slope_rad: float) -> Arc:
+    """Fit the circular roof arc through foot and ridge with the ridge slope given.
+
+    For a circular arc the chord angle is the mean of the end tangent angles, so the foot slope is
+    :math:`\\alpha_f = 2\\arctan(H/W) - \\alpha_r`, and :math:`R = c / (2 \\sin((\\alpha_f-\\alpha_r)/2))`
+    with the chord :math:`c = \\sqrt{W^2+H^2}`.
+    """
+    chord_angle = math.atan2(height_m, span_m)
+    if not 0.0 <= ridge_slope_rad < chord_angle:
+        raise ScenarioError(
+            "greenhouse.ridge_slope_deg",
+            f"must be in [0, {math.degrees(chord_angle):.2f}) deg for a convex arc over "
+            f"span {span_m} m and height {height_m} m",
+        )
+    foot = 2.0 * chord_angle - ridge_slope_rad
+    if foot >= math.pi / 2:
+        raise ScenarioError(
+            "greenhouse.ridge_slope_deg",
+            f"gives a foot slope of {math.degrees(foot):.1f} deg (must stay below 90 deg); "
+            f"allowed range ({math.degrees(2 * chord_angle) - 90:.2f}, {math.degrees(chord_angle):.2f}) deg",
+        )
+    chord = math.hypot(span_m, height_m)
+    radius = chord / (2.0 * math.sin(0.5 * (foot - ridge_slope_rad)))
+    center = (span_m + radius * math.sin(ridge_slope_rad), height_m - radius * math.cos(ridge_slope_rad))
+    return Arc(center_yz=center, radius_m=radius, foot_slope_rad=foot, ridge_slope_rad=ridge_slope_rad)
+
+
+class RoofProfile:
+    """Roof (from ridge to foot) plus flat ground apron, as a dense polyline in ``u``.
+
+    Parameters
+    ----------
+    roof_yz : array (n, 2) [m]
+        Roof points ordered from the ridge to the foot; the last point must lie on the ground
+        (``z = 0``).
+    apron_m : float [m]
+        Length of flat ground in front of the foot that the quilt may lie on.
+    slope_rad : array (n,) [rad], optional
+        Exact slope at each roof point (for analytic profiles); else taken from the polyline.
+    arc : Arc, optional
+        The analytic arc when the roof is one (used for the collision body).
+    """
+
+    def __init__(self, roof_yz: np.ndarray, apron_m: float, slope_rad: np.ndarray | None = None,
+                 arc: Arc | None = None):
+        roof_yz = np.asarray(roof_yz, dtype=float)
+        seg = np.diff(roof_yz, axis=0)
+        seg_len = np.hypot(seg[:, 0], seg[:, 1])
+        # Slope of a segment walked downhill (ridge -> foot): positive when z falls as y falls.
+        seg_slope = np.arctan2(-seg[:, 1], -seg[:, 0])
+        if slope_rad is None:
+            slope_rad = np.empty(len(roof_yz))
+            slope_rad[0] = seg_slope[0]
+            slope_rad[-1] = seg_slope[-1]
+            slope_rad[1:-1] = 0.5 * (seg_slope[:-1] + seg_slope[1:])
+        self.arc = arc
+        self.roof_yz = roof_yz
+        self.roof_length_m = float(seg_len.sum())
+        self.apron_m = float(apron_m)
+        foot = roof_yz[-1]
+        if apron_m > 0:
+            apron = np.array([[foot[0] - apron_m, 0.0]])
+            pts = np.vstack([roof_yz, apron])
+            slopes = np.concatenate([slope_rad, [0.0]])
+            u = np.concatenate([[0.0], np.cumsum(seg_len), [seg_len.sum() + apron_m]])
+        else:
+            pts, slopes, u = roof_yz, np.asarray(slope_rad), np.concatenate([[0.0], np.cumsum(seg_len)])
+        self._pts = pts
+        self._slopes = slopes
+        self._u = u
+        # Slope just below the foot is 0 on the apron; keep the foot vertex' roof slope.
+        self.foot_slope_rad = float(slope_rad[-1])
+        self.ridge_slope_rad = float(slope_rad[0])
+
+    @property
+    def total_length_m(self) -> float:
+        """Roof plus apron length [m]: the longest quilt the profile can carry."""
+        return float(self._u[-1])
+
+    @property
+    def ridge_yz(self) -> np.ndarray:
+        return self.roof_yz[0].copy()
+
+    def point(self, u_m) -> np.ndarray:
+        """Surface point(s) ``(y, z)`` [m] at arc position ``u_m`` [m] from the ridge."""
+        u = np.clip(u_m, 0.0, self._u[-1])
+        return np.stack([np.interp(u, self._u, self._pts[:, 0]), np.interp(u, self._u, self._pts[:, 1])], axis=-1)
+
+    def slope_rad(self, u_m) -> np.ndarray:
+        """Roof slope from the horizontal [rad] at arc position ``u_m`` [m] (0 on the apron)."""
+        u = np.clip(u_m, 0.0, self._u[-1])
+        out = np.interp(u, self._u[: len(self.roof_yz)], self._slopes[: len(self.roof_yz)])
+        return np.where(u > self.roof_length_m, 0.0, out)
+
+    def downhill(self, u_m) -> np.ndarray:
+        """Unit tangent ``(y, z)`` pointing down the profile (towards larger ``u``)."""
+        a = self.slope_rad(u_m)
+        return np.stack([-np.cos(a), -np.sin(a)], axis=-1)
+
+    def normal(self, u_m) -> np.ndarray:
+        """Unit outward (upward) surface normal ``(y, z)``."""
+        a = self.slope_rad(u_m)
+        return np.stack([-np.sin(a), np.cos(a)], axis=-1)
+
+    def project(self, yz) -> tuple[np.ndarray, np.ndarray]:
+        """Nearest surface position to point(s) ``yz`` [m].
+
+        Returns ``(u_m, distance_m)``: arc position of the foot of the perpendicular, and the
+        distance from the surface (positive above it).
+        """
+        p = np.atleast_2d(np.asarray(yz, dtype=float))
+        a = self._pts[:-1]
+        d = np.diff(self._pts, axis=0)
+        dd = np.einsum("ij,ij->i", d, d)
+        rel = p[:, None, :] - a[None, :, :]
+        t = np.clip(np.einsum("kij,ij->ki", rel, d) / dd, 0.0, 1.0)
+        closest = a[None] + t[..., None] * d[None]
+        dist2 = np.einsum("kij,kij->ki", p[:, None, :] - closest, p[:, None, :] - closest)
+        i = np.argmin(dist2, axis=1)
+        k = np.arange(len(p))
+        u = self._u[i] + t[k, i] * np.sqrt(dd[i])
+        n = self.normal(u)
+        signed = np.einsum("ij,ij->i", p - closest[k, i], n)
+        shape = np.shape(yz)[:-1]
+        return u.reshape(shape), signed.reshape(shape)
+
+
+def arc_profile(span_m: float, height_m: float, ridge_slope_rad: float, apron_m: float) -> RoofProfile:
+    """Circular-arc roof fitted to span, ridge height and ridge slope (see :func:`fit_arc`)."""
+    arc = fit_arc(span_m, height_m, ridge_slope_rad)
+    alpha = np.linspace(arc.ridge_slope_rad, arc.foot_slope_rad, _ARC_SAMPLES)
+    cy, cz = arc.center_yz
+    yz = np.stack([cy - arc.radius_m * np.sin(alpha), cz + arc.radius_m * np.cos(alpha)], axis=1)
+    yz[-1] = (0.0, 0.0)
+    yz[0] = (span_m, height_m)
+    return RoofProfile(yz, apron_m, slope_rad=alpha, arc=arc)
+
+
+def points_profile(yz: np.ndarray, apron_m: float, field: str = "greenhouse.profile_csv") -> RoofProfile:
+    """Roof from measured points ``(y, z)`` [m], any order along ``y``; foot at the lowest ``y``.
+
+    The points are shifted so the foot is at ``(0, 0)``. Raises :class:`ScenarioError` unless
+    the polyline rises monotonically and is convex (slope never increasing towards the ridge).
+    """
+    yz = np.asarray(yz, dtype=float)
+    if yz.ndim != 2 or yz.shape[1] != 2 or len(yz) < 2 or not np.all(np.isfinite(yz)):
+        raise ScenarioError(field, "needs at least 2 finite (y_m, z_m) points")
+    yz = yz[np.argsort(yz[:, 0])]
+    yz = yz - yz[0]
+    seg = np.diff(yz, axis=0)
+    if np.any(seg[:, 0] <= 0) or np.any(seg[:, 1] <= 0):
+        raise ScenarioError(field, "points must rise strictly in both y and z from the foot to the ridge")
+    slope = np.arctan2(seg[:, 1], seg[:, 0])
+    if np.any(np.diff(slope) > 1e-9):
+        raise ScenarioError(field, "roof must be convex: slope may not increase towards the ridge")
+    return RoofProfile(yz[::-1].copy(), apron_m)
+
+
+def read_points_csv(path: Path, field: str = "greenhouse.profile_csv") -> np.ndarray:
+    """Read a roof profile CSV with header ``y_m,z_m``."""
+    try:
+        with open(path, newline="") as fh:
+            rows = list(csv.DictReader(fh))
+    except OSError as exc:
+        raise ScenarioError(field, f"cannot read {path}: {exc.strerror}") from None
+    if not rows or not {"y_m", "z_m"} <= set(rows[0]):
+        raise ScenarioError(field, f"{path} needs a header with columns y_m,z_m")
+    try:
+        return np.array([[float(r["y_m"]), float(r["z_m"])] for r in rows])
+    except (TypeError, ValueError):
+        raise ScenarioError(field, f"{path} has a non-numeric value") from None
+
+
+def build_profile(greenhouse, base_dir: str | Path = ".") -> RoofProfile:
+    """The roof profile a :class:`~quiltroll.scenario.Greenhouse` describes."""
+    gh = greenhouse
+    if gh.profile == "arc":
+        return arc_profile(gh.span_m, gh.ridge_height_m, math.radians(gh.ridge_slope_deg), gh.apron_m)
+    path = Path(base_dir, gh.profile_csv)
+    return points_profile(read_points_csv(path), gh.apron_m)

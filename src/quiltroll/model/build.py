@@ -1,0 +1,270 @@
+"""Build the soft-cover quilt and the roller shaft on the roof with :class:`mujoco.MjSpec`.
+
+World axes: ``x`` along the shaft (greenhouse length), ``y`` across the span from the front foot
+towards the ridge, ``z`` up. Elements are named ``frag_r03_c07``, ``hinge_r03_c07``,
+``ridge_c07`` (ball joint of the top row), ``tie_c07`` (the bottom row's spherical attachment to
+the shaft: a ``connect`` equality), ``shaft``, ``shaft_y``/``shaft_z``/``shaft_rot``, ``roof``,
+``ground``, ``drive``.
+
+Constraints of Table 1 (single-drive foundation; motors, frames and tracks are added later):
+top row -> ridge: ball joint; same column: hinges about the shaft axis; bottom row -> shaft:
+connect (spherical); same row: bushings (computed in :mod:`quiltroll.bushing`, not in the tree);
+contacts: fragment-roof/ground, fragment-shaft, non-adjacent fragments of one column.
+The shaft comes first in the tree (less fill-in in the factorisation).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from quiltroll.bushing import BushingSet, stiffness_diagonal
+from quiltroll.geometry import RoofProfile, build_profile
+from quiltroll.scenario import AUTO, Scenario
+
+GAP_M = 1.0e-3
+"""Clearance [m] between the laid quilt and the roof, and between shaft and quilt, at t = 0
+(anchors kept ~1 mm off the contact surfaces so contact and equality do not fight)."""
+
+DT_MAX_S = 2.0e-3
+"""Largest automatic time step [s]."""
+
+DT_SAFETY = 0.5
+"""Fraction of an explicit element's stability limit ``2/omega`` admitted as time step."""
+
+# Collision bits: world (roof, ground), shaft, even columns, odd columns. Neighbouring columns
+# never collide (they are joined by bushings); columns two apart are a full width apart.
+_WORLD, _SHAFT, _EVEN, _ODD = 1, 2, 4, 8
+
+
+@dataclass
+class Built:
+    """A compiled model and what the engine needs to run it.
+
+    ``frag_body`` (rows, columns) body ids; ``bushings`` the lateral bushings;
+    ``dt_s`` the time step used and ``dt_limits_s`` the stability limit of each element
+    considered; ``shaft_qpos`` indices of (y, z, angle) in ``qpos``; ``shaft_center0`` initial
+    shaft centre ``(y, z)`` [m]; ``u_end0_m`` arc position of the quilt's lower end.
+    """
+
+    model: mujoco.MjModel
+    spec: mujoco.MjSpec
+    profile: RoofProfile
+    frag_body: np.ndarray
+    bushings: BushingSet
+    dt_s: float
+    dt_limits_s: dict[str, float]
+    shaft_body: int
+    shaft_qpos: tuple[int, int, int]
+    shaft_dof: int
+    shaft_center0: np.ndarray
+    u_end0_m: float
+    warnings: list[str]
+
+
+def _walk_chain(profile: RoofProfile, offset_m: float, link_m: float, n_links: int) -> np.ndarray:
+    """Joint points (n_links + 1, 2) on the roof's offset curve, spaced exactly ``link_m`` apart."""
+    u = np.linspace(0.0, profile.total_length_m, max(20000, 40 * n_links))
+    curve = profile.point(u) + offset_m * profile.normal(u)
+    pts = [curve[0]]
+    k = 0
+    for _ in range(n_links):
+        p = pts[-1]
+        dist = np.hypot(*(curve[k:] - p).T)
+        idx = np.nonzero(dist >= link_m)[0]
+        if len(idx) == 0:  # beyond the end of the profile: continue straight
+            t = curve[-1] - curve[-2]
+            pts.append(p + link_m * t / np.hypot(*t))
+            continue
+        j = k + idx[0]
+        a, b = curve[j - 1], curve[j]
+        # solve |a + s (b - a) - p| = link_m for s in [0, 1]
+        d, f = b - a, a - p
+        qa, qb, qc = d @ d, 2 * f @ d, f @ f - link_m**2
+        s = (-qb + math.sqrt(max(qb * qb - 4 * qa * qc, 0.0))) / (2 * qa)
+        pts.append(a + s * d)
+        k = j - 1
+    return np.array(pts)
+
+
+def _frame(down_yz: np.ndarray) -> np.ndarray:
+    """Rotation matrix with local y = downhill chord direction, local z = outward normal."""
+    y = np.array([0.0, down_yz[0], down_yz[1]])
+    y /= np.linalg.norm(y)
+    z = np.array([0.0, -y[2], y[1]])
+    if z[2] < 0:
+        z = -z
+    x = np.cross(y, z)
+    return np.column_stack([x, y, z])
+
+
+def _quat(mat: np.ndarray) -> np.ndarray:
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, mat.reshape(-1))
+    return q
+
+
+def _roof_geom(spec: mujoco.MjSpec, profile: RoofProfile, half_len: float, sc: Scenario) -> None:
+    """The roof as one smooth convex body: a cylinder for an arc, an extruded hull for points."""
+    body = spec.worldbody
+    common = dict(contype=_WORLD, conaffinity=_SHAFT | _EVEN | _ODD, priority=1,
+                  friction=[sc.contact.friction_roof, 0.005, 0.0001], rgba=[0.55, 0.75, 0.85, 0.6])
+    if profile.arc is not None:
+        cy, cz = profile.arc.center_yz
+        body.add_geom(name="roof", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                      size=[profile.arc.radius_m, half_len, 0], pos=[0, cy, cz],
+                      quat=[math.sqrt(0.5), 0, math.sqrt(0.5), 0], **common)
+    else:
+        yz = profile.roof_yz
+        low = -0.5 * max(1.0, float(yz[:, 1].max()))
+        sect = np.vstack([yz, [[yz[-1, 0], low], [yz[0, 0], low]]])
+        verts = np.concatenate([np.column_stack([np.full(len(sect), s * half_len), sect]) for s in (-1, 1)])
+        spec.add_mesh(name="roof_mesh", uservert=verts.reshape(-1).tolist())
+        body.add_geom(name="roof", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="roof_mesh", **common)
+    if profile.apron_m > 0:
+        body.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], **common)
+
+
+def build(sc: Scenario, *, energy: bool = False) -> Built:
+    """Compile the scenario into a MuJoCo model.
+
+    ``energy`` enables MuJoCo's potential/kinetic energy computation (for energy-balance checks).
+    """
+    q, sh, gh = sc.quilt, sc.shaft, sc.greenhouse
+    profile = build_profile(gh, sc.base_dir)
+    nr, nc = q.rows, q.columns
+    ly, lx, h = q.row_length_m, q.column_width_m, q.thickness_m
+    r0 = sh.radius_m
+    frag_mass = q.areal_density_kg_m2 * lx * ly
+    warnings: list[str] = []
+
+    spec = mujoco.MjSpec()
+    spec.modelname = "quiltroll"
+    opt = spec.option
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.gravity = [0, 0, -9.81]
+    opt.iterations = sc.numerics.solver_iterations
+    if energy:
+        opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    spec.compiler.autolimits = True
+    solref = [sc.contact.timeconst_s, sc.contact.dampratio]
+
+    half_len = 0.5 * gh.length_m
+    _roof_geom(spec, profile, half_len + 0.05, sc)
+
+    # --- initial quilt layout: joint points on the roof offset by half a thickness + gap
+    joints = _walk_chain(profile, 0.5 * h + GAP_M, ly, nr)
+    end_yz = joints[-1]
+    u_end0, _ = profile.project(end_yz)
+    u_end0 = float(u_end0)
+    n_end = profile.normal(u_end0)
+    center0 = end_yz + (0.5 * h + GAP_M + r0) * n_end
+
+    # --- shaft (first in the tree)
+    shaft = spec.worldbody.add_body(name="shaft", pos=[0, center0[0], center0[1]])
+    shaft.add_joint(name="shaft_y", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 1, 0])
+    shaft.add_joint(name="shaft_z", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1])
+    shaft.add_joint(name="shaft_rot", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0])
+    shaft.add_geom(name="shaft_geom", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[r0, half_len, 0],
+                   quat=[math.sqrt(0.5), 0, math.sqrt(0.5), 0], mass=sh.mass_kg,
+                   contype=_SHAFT, conaffinity=_WORLD | _EVEN | _ODD, priority=1,
+                   friction=[sc.contact.friction_shaft, 0.005, 0.0001], solref=solref,
+                   rgba=[0.6, 0.6, 0.65, 1])
+    shaft.add_site(name="shaft_mark", pos=[0, 0, r0], size=[0.004, 0, 0])
+
+    # --- quilt columns: chains hanging from the ridge
+    frames = [_frame(joints[r + 1] - joints[r]) for r in range(nr)]
+    frag_body = np.zeros((nr, nc), dtype=int)
+    names = np.empty((nr, nc), dtype=object)
+    for c in range(nc):
+        x_c = -0.5 * q.width_m + (c + 0.5) * lx
+        bits = _EVEN if c % 2 == 0 else _ODD
+        parent = spec.worldbody
+        for r in range(nr):
+            rot = frames[r]
+            if r == 0:
+                pos, quat = [x_c, joints[0][0], joints[0][1]], _quat(rot)
+            else:
+                rel = frames[r - 1].T @ rot
+                pos, quat = [0.0, ly, 0.0], _quat(rel)
+            body = parent.add_body(name=f"frag_r{r:02d}_c{c:02d}", pos=pos, quat=quat)
+            if r == 0:
+                body.add_joint(name=f"ridge_c{c:02d}", type=mujoco.mjtJoint.mjJNT_BALL,
+                               damping=q.hinge_damping_Nms)
+            else:
+                body.add_joint(name=f"hinge_r{r:02d}_c{c:02d}", type=mujoco.mjtJoint.mjJNT_HINGE,
+                               axis=[1, 0, 0], damping=q.hinge_damping_Nms)
+            body.add_geom(name=f"geom_r{r:02d}_c{c:02d}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                          size=[0.5 * lx, 0.5 * ly, 0.5 * h], pos=[0, 0.5 * ly, 0], mass=frag_mass,
+                          contype=bits, conaffinity=_WORLD | _SHAFT | bits, solref=solref,
+                          friction=[sc.contact.friction_quilt, 0.005, 0.0001],
+                          rgba=[0.85, 0.55, 0.2, 1] if (r + c) % 2 else [0.75, 0.45, 0.15, 1])
+            names[r, c] = body.name
+            parent = body
+        eq = spec.add_equality(name=f"tie_c{c:02d}", type=mujoco.mjtEq.mjEQ_CONNECT,
+                               objtype=mujoco.mjtObj.mjOBJ_BODY, name1=names[nr - 1, c], name2="shaft")
+        eq.data[0:3] = [0.0, ly, 0.0]
+
+    # --- drive: position servo tracking the speed ramp about the shaft axis
+    act = spec.add_actuator(name="drive", target="shaft_rot", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    act.set_to_position(kp=sc.drive.servo_kp_Nm_rad, kv=sc.drive.servo_kv_Nms_rad)
+
+    model = spec.compile()
+    for r in range(nr):
+        for c in range(nc):
+            frag_body[r, c] = model.body(names[r, c]).id
+
+    # --- bushings between neighbouring columns of each row
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    mujoco.mj_comPos(model, data)
+    bi = frag_body[:, :-1].reshape(-1)
+    bj = frag_body[:, 1:].reshape(-1)
+    k_diag = stiffness_diagonal(q.stiffness_model, q.youngs_modulus_Pa, q.poisson_ratio, lx, ly, h)
+    rest = np.einsum("nki,nk->ni", data.xmat[bi].reshape(-1, 3, 3), data.xipos[bj] - data.xipos[bi])
+    inv_m = 1.0 / model.body_mass[bi]
+    # Box inertia about the body axes (x along the shaft, y down the roof, z through the thickness).
+    inertia = frag_mass / 12.0 * np.array([[ly**2 + h**2, lx**2 + h**2, lx**2 + ly**2]])
+    # Effective inverse mass of each coordinate: both fragments, each shared by up to 2 bushings
+    # (mass splitting), with the lever arm of the shear forces applied at the midpoint.
+    share = 2.0 if nc > 2 else 1.0
+    w = np.empty((len(bi), 6))
+    w[:, 0] = 2 * share * inv_m
+    w[:, 1] = 2 * share * (inv_m + lx**2 / inertia[:, 2])
+    w[:, 2] = 2 * share * (inv_m + lx**2 / inertia[:, 1])
+    w[:, 3:] = 2 * share / inertia
+    bushings = BushingSet(bi, bj, rest, k_diag, q.bushing_damping_s * k_diag, w)
+
+    # --- time step from the stiffest element
+    shaft_inertia = 0.5 * sh.mass_kg * r0**2
+    # Largest admissible step of each element: explicit springs DT_SAFETY x 2/omega; soft
+    # contacts timeconst/2 (below that MuJoCo silently stiffens them to 2 dt).
+    limits = {
+        "drive servo": DT_SAFETY * 2.0 / math.sqrt(sc.drive.servo_kp_Nm_rad / shaft_inertia),
+        "contact (timeconst/2)": 0.5 * sc.contact.timeconst_s,
+    }
+    if sc.numerics.bushing_integration == "explicit":
+        limits["bushing (explicit)"] = DT_SAFETY * bushings.critical_dt()
+    dt_stable = min(limits.values())
+    if sc.numerics.timestep_s == AUTO:
+        dt = min(DT_MAX_S, dt_stable)
+    else:
+        dt = float(sc.numerics.timestep_s)
+        if dt > dt_stable:
+            worst = min(limits, key=limits.get)
+            warnings.append(
+                f"numerics.timestep_s = {dt:g} s exceeds the stability limit {dt_stable:.3g} s "
+                f"(set by the {worst}); the run may diverge")
+    model.opt.timestep = dt
+    for i in range(model.neq):
+        model.eq_solref[i] = [max(2 * dt, 0.002), 1.0]
+
+    jid = [model.joint(n).id for n in ("shaft_y", "shaft_z", "shaft_rot")]
+    shaft_qpos = tuple(int(model.jnt_qposadr[j]) for j in jid)
+    return Built(model=model, spec=spec, profile=profile, frag_body=frag_body, bushings=bushings,
+                 dt_s=dt, dt_limits_s=limits, shaft_body=model.body("shaft").id,
+                 shaft_qpos=shaft_qpos, shaft_dof=int(model.jnt_dofadr[jid[2]]),
+                 shaft_center0=center0, u_end0_m=u_end0, warnings=warnings)

@@ -1,0 +1,84 @@
+"""Result of a simulation: named channels with units, a summary, the resolved scenario."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+CHANNEL_UNITS: dict[str, str] = {
+    "t_s": "s",
+    "torque_Nm": "N m",
+    "theory_torque_Nm": "N m",
+    "theory_torque_angle_Nm": "N m",
+    "rolled_length_m": "m",
+    "rolled_length_angle_m": "m",
+    "roll_radius_m": "m",
+    "theory_radius_m": "m",
+    "slope_deg": "deg",
+    "shaft_y_m": "m",
+    "shaft_z_m": "m",
+    "shaft_angle_deg": "deg",
+    "shaft_speed_deg_s": "deg/s",
+    "contacts": "-",
+    "max_penetration_m": "m",
+    "motor_work_J": "J",
+}
+"""Channel name -> unit. ``torque_Nm`` is the total drive torque averaged over each record
+interval (positive winds the quilt); ``theory_torque_Nm`` is Eq. 13 with the simulated rolled
+length (the roll's travel along the roof) and the roof slope at the roll's contact point;
+``theory_torque_angle_Nm`` the same with the rolled length from the shaft angle (Eq. 10);
+``roll_radius_m`` the distance of the shaft axis from the roof (the roll's outer radius);
+``theory_radius_m`` Eq. 12 for the simulated rolled length."""
+
+
+@dataclass
+class Result:
+    """Named channels (each an array, units in :data:`CHANNEL_UNITS`), ``summary`` and ``scenario``
+    (fully resolved TOML text)."""
+
+    channels: dict[str, np.ndarray]
+    summary: dict
+    scenario_toml: str
+    states: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.channels[name]
+
+    def to_pandas(self) -> pd.DataFrame:
+        """Channels as a DataFrame with one column per channel (names carry the units)."""
+        return pd.DataFrame(self.channels)
+
+    def save(self, out_dir: str | Path) -> Path:
+        """Write ``timeseries.csv``, ``summary.json`` and ``scenario.toml`` into ``out_dir``."""
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        self.to_pandas().to_csv(out / "timeseries.csv", index=False, float_format="%.6g")
+        (out / "summary.json").write_text(json.dumps(self.summary, indent=2) + "\n")
+        (out / "scenario.toml").write_text(self.scenario_toml)
+        return out
+
+
+def summarize(ch: dict[str, np.ndarray]) -> dict:
+    """Peak load and deviation-from-theory figures of a run (keys carry units)."""
+    tq = ch["torque_Nm"]
+    if len(tq) == 0:
+        return {"max_torque_Nm": None, "t_at_max_s": None, "slope_at_max_deg": None,
+                "mean_torque_Nm": None, "mean_abs_dev_from_theory_Nm": None, "max_abs_dev_from_theory_Nm": None,
+                "max_theory_torque_Nm": None}
+    i = int(np.argmax(tq))
+    dev = tq - ch["theory_torque_Nm"]
+    return {
+        "max_torque_Nm": float(tq[i]),
+        "t_at_max_s": float(ch["t_s"][i]),
+        "slope_at_max_deg": float(ch["slope_deg"][i]),
+        "rolled_at_max_m": float(ch["rolled_length_m"][i]),
+        "mean_torque_Nm": float(tq.mean()),
+        "max_theory_torque_Nm": float(ch["theory_torque_Nm"].max()),
+        "mean_abs_dev_from_theory_Nm": float(np.abs(dev).mean()),
+        "max_abs_dev_from_theory_Nm": float(np.abs(dev).max()),
+        "mean_ratio_to_theory": float(tq.mean() / ch["theory_torque_Nm"].mean()),
+    }

@@ -1,0 +1,308 @@
+"""Scenario: frozen dataclasses (SI units), TOML load/overlay/dump and validation.
+
+A user's TOML file overlays only the keys it names on the built-in default
+(:data:`quiltroll.presets.DEFAULT`, the paper's 1:5 setup). Unknown sections or keys, wrong types
+and out-of-range values raise :class:`~quiltroll.errors.ScenarioError` naming the field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+from quiltroll.errors import ScenarioError
+
+AUTO = "auto"
+
+
+def _f(lo=None, hi=None, *, lo_open=True, hi_open=False, unit="", auto=False):
+    """Metadata of a float field: allowed range ``(lo, hi]`` by default; ``auto`` also allows "auto"."""
+    return field(metadata={"kind": "float", "lo": lo, "hi": hi, "lo_open": lo_open, "hi_open": hi_open,
+                           "unit": unit, "auto": auto})
+
+
+def _i(lo, hi=None):
+    return field(metadata={"kind": "int", "lo": lo, "hi": hi, "lo_open": False, "hi_open": False})
+
+
+def _c(*choices):
+    return field(metadata={"kind": "choice", "choices": choices})
+
+
+def _s():
+    return field(metadata={"kind": "str"})
+
+
+@dataclass(frozen=True)
+class Greenhouse:
+    """Greenhouse cross-section and roof profile.
+
+    ``length_m`` along the shaft [m]; ``span_m`` foot-to-ridge horizontal distance [m];
+    ``ridge_height_m`` [m]; ``profile`` "arc" (circle fitted to span, height and
+    ``ridge_slope_deg``) or "points" (``profile_csv`` with columns ``y_m,z_m``); ``apron_m``
+    flat ground in front of the foot [m].
+    """
+
+    length_m: float = _f(0, 500)
+    span_m: float = _f(0, 100)
+    ridge_height_m: float = _f(0, 50)
+    profile: str = _c("arc", "points")
+    ridge_slope_deg: float = _f(0, 90, lo_open=False, hi_open=True, unit="deg")
+    profile_csv: str = _s()
+    apron_m: float = _f(0, 100, lo_open=False)
+
+
+@dataclass(frozen=True)
+class Quilt:
+    """Insulation quilt and its fragment grid.
+
+    ``width_m`` along the shaft [m]; ``length_m`` down the roof [m]; ``thickness_m`` [m];
+    ``density_kg_m3`` bulk density [kg/m^3] (areal density = density x thickness);
+    ``youngs_modulus_Pa``, ``poisson_ratio`` for Eq. 2; ``rows`` fragments down the roof per
+    column; ``columns`` fragment columns across the width; ``stiffness_model`` see
+    :mod:`quiltroll.bushing`; ``bushing_damping_s`` beta in C = beta K [s];
+    ``hinge_damping_Nms`` damping of the revolute joints [N m s/rad].
+    """
+
+    width_m: float = _f(0, 500)
+    length_m: float = _f(0, 100)
+    thickness_m: float = _f(0, 0.5)
+    density_kg_m3: float = _f(0, 2000)
+    youngs_modulus_Pa: float = _f(0, 1e12)
+    poisson_ratio: float = _f(-1, 0.5, lo_open=True, hi_open=True)
+    rows: int = _i(2, 2000)
+    columns: int = _i(1, 500)
+    stiffness_model: str = _c("rectangular", "circular", "paper")
+    bushing_damping_s: float = _f(0, 1, lo_open=False)
+    hinge_damping_Nms: float = _f(0, 100, lo_open=False)
+
+    @property
+    def areal_density_kg_m2(self) -> float:
+        """Mass per unit area [kg/m^2] (the paper's rho in Eq. 8)."""
+        return self.density_kg_m3 * self.thickness_m
+
+    @property
+    def row_length_m(self) -> float:
+        """Fragment extent down the roof [m]."""
+        return self.length_m / self.rows
+
+    @property
+    def column_width_m(self) -> float:
+        """Fragment extent along the shaft [m]."""
+        return self.width_m / self.columns
+
+
+@dataclass(frozen=True)
+class Shaft:
+    """Roller shaft: ``mass_kg`` [kg], ``diameter_m`` [m]; its length is the greenhouse length."""
+
+    mass_kg: float = _f(0, 1e4)
+    diameter_m: float = _f(0, 2)
+
+    @property
+    def radius_m(self) -> float:
+        return 0.5 * self.diameter_m
+
+
+@dataclass(frozen=True)
+class Drive:
+    """Shaft drive: ``speed_deg_s`` [deg/s]; ``direction`` "roll_up"; position-servo gains
+    ``servo_kp_Nm_rad`` [N m/rad] and ``servo_kv_Nms_rad`` [N m s/rad] tracking the speed ramp."""
+
+    speed_deg_s: float = _f(0, 360, unit="deg/s")
+    direction: str = _c("roll_up")
+    servo_kp_Nm_rad: float = _f(0, 1e7)
+    servo_kv_Nms_rad: float = _f(0, 1e6, lo_open=False)
+
+
+@dataclass(frozen=True)
+class Contact:
+    """Coulomb friction coefficients [-] and MuJoCo contact softness (``timeconst_s`` [s],
+    ``dampratio`` [-] of ``solref``)."""
+
+    friction_roof: float = _f(0, 5, lo_open=False)
+    friction_shaft: float = _f(0, 5, lo_open=False)
+    friction_quilt: float = _f(0, 5, lo_open=False)
+    timeconst_s: float = _f(0, 1)
+    dampratio: float = _f(0, 10)
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """Integration settings.
+
+    ``timestep_s`` [s] or "auto" (from the stiffest element); ``duration_s`` [s] or "auto";
+    ``stop_margin_m`` stop when this much quilt is left unrolled [m]; ``bushing_integration``
+    "implicit" or "explicit"; ``record_interval_s`` [s]; ``solver_iterations``;
+    ``max_penetration_m`` contact depth counted as divergence [m].
+    """
+
+    timestep_s: float | str = _f(0, 0.05, auto=True)
+    duration_s: float | str = _f(0, 1e5, auto=True)
+    stop_margin_m: float = _f(0, 100, lo_open=False)
+    bushing_integration: str = _c("implicit", "explicit")
+    record_interval_s: float = _f(0, 10)
+    solver_iterations: int = _i(1, 10000)
+    max_penetration_m: float = _f(0, 1)
+
+
+@dataclass(frozen=True)
+class Theory:
+    """Quasi-static theory: ``rolling_resistance_k`` k = d/r of Eq. 6 [-]."""
+
+    rolling_resistance_k: float = _f(0, 1, lo_open=False)
+
+
+SECTIONS: dict[str, type] = {
+    "greenhouse": Greenhouse, "quilt": Quilt, "shaft": Shaft, "drive": Drive,
+    "contact": Contact, "numerics": Numerics, "theory": Theory,
+}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A complete, validated scenario. Build with :func:`load` or :func:`from_dict`."""
+
+    greenhouse: Greenhouse
+    quilt: Quilt
+    shaft: Shaft
+    drive: Drive
+    contact: Contact
+    numerics: Numerics
+    theory: Theory
+    base_dir: str = "."
+    """Directory that relative paths in the scenario (``profile_csv``) are resolved against."""
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        return {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
+
+    def replace(self, **changes: dict[str, Any]) -> "Scenario":
+        """A copy with some values changed: ``sc.replace(quilt={"rows": 70})`` (validated)."""
+        return from_dict(merge(self.to_dict(), changes), base_dir=self.base_dir)
+
+    def dumps(self) -> str:
+        """The fully resolved scenario as TOML."""
+        d = self.to_dict()
+        if d["greenhouse"]["profile_csv"]:
+            d["greenhouse"]["profile_csv"] = str(Path(self.base_dir, d["greenhouse"]["profile_csv"]).resolve())
+        return tomli_w.dumps(d)
+
+
+def _check_value(where: str, meta: dict, value: Any) -> Any:
+    kind = meta["kind"]
+    if kind == "choice":
+        if value not in meta["choices"]:
+            raise ScenarioError(where, f"must be one of {', '.join(map(repr, meta['choices']))}; got {value!r}")
+        return value
+    if kind == "str":
+        if not isinstance(value, str):
+            raise ScenarioError(where, f"must be a string; got {value!r}")
+        return value
+    if meta.get("auto") and value == AUTO:
+        return AUTO
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        extra = ' or "auto"' if meta.get("auto") else ""
+        raise ScenarioError(where, f"must be a number{extra}; got {value!r}")
+    if kind == "int":
+        if not float(value).is_integer():
+            raise ScenarioError(where, f"must be an integer; got {value!r}")
+        value = int(value)
+    else:
+        value = float(value)
+    lo, hi = meta["lo"], meta["hi"]
+    bad = not math.isfinite(value)
+    if lo is not None:
+        bad |= value <= lo if meta["lo_open"] else value < lo
+    if hi is not None:
+        bad |= value >= hi if meta["hi_open"] else value > hi
+    if bad:
+        lb = "(" if meta["lo_open"] else "["
+        rb = ")" if meta["hi_open"] else "]"
+        rng = f"{lb}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{rb}"
+        unit = f" {meta['unit']}" if meta.get("unit") else ""
+        raise ScenarioError(where, f"must be in {rng}{unit}; got {value!r}")
+    return value
+
+
+def merge(base: dict, overlay: dict, prefix: str = "") -> dict:
+    """Overlay ``overlay`` on ``base`` (two-level dict); unknown keys raise ScenarioError."""
+    out = {k: dict(v) for k, v in base.items()}
+    for sec, vals in overlay.items():
+        if sec not in SECTIONS:
+            raise ScenarioError(f"{prefix}{sec}", f"unknown section; allowed: {', '.join(SECTIONS)}")
+        if not isinstance(vals, dict):
+            raise ScenarioError(f"{prefix}{sec}", "must be a table of keys")
+        names = [f.name for f in fields(SECTIONS[sec])]
+        for key, val in vals.items():
+            if key not in names:
+                raise ScenarioError(f"{prefix}{sec}.{key}", f"unknown key; allowed: {', '.join(names)}")
+            out[sec][key] = val
+    return out
+
+
+def from_dict(data: dict, base_dir: str | Path = ".") -> Scenario:
+    """Build and validate a Scenario from a complete two-level dict."""
+    data = merge({s: {} for s in SECTIONS}, data)
+    parts = {}
+    for sec, cls in SECTIONS.items():
+        vals = {}
+        for f in fields(cls):
+            where = f"{sec}.{f.name}"
+            if f.name not in data[sec]:
+                raise ScenarioError(where, "is required")
+            vals[f.name] = _check_value(where, f.metadata, data[sec][f.name])
+        parts[sec] = cls(**vals)
+    sc = Scenario(**parts, base_dir=str(base_dir))
+    _check_consistency(sc)
+    return sc
+
+
+def _check_consistency(sc: Scenario) -> None:
+    from quiltroll.geometry import build_profile
+
+    q, gh = sc.quilt, sc.greenhouse
+    if gh.profile == "points" and not gh.profile_csv:
+        raise ScenarioError("greenhouse.profile_csv", 'is required when profile = "points"')
+    if q.width_m > gh.length_m + 1e-12:
+        raise ScenarioError("quilt.width_m", f"must be in (0, {gh.length_m}] (greenhouse.length_m); got {q.width_m}")
+    prof = build_profile(gh, sc.base_dir)
+    if q.length_m > prof.total_length_m + 1e-9:
+        raise ScenarioError(
+            "quilt.length_m",
+            f"must be in (0, {prof.total_length_m:.3f}] m: roof {prof.roof_length_m:.3f} m plus apron "
+            f"{gh.apron_m} m; got {q.length_m}")
+    if q.thickness_m >= q.row_length_m:
+        raise ScenarioError("quilt.rows", f"fragments must be longer than thick: rows < {q.length_m / q.thickness_m:.0f}")
+    if sc.numerics.stop_margin_m >= q.length_m:
+        raise ScenarioError("numerics.stop_margin_m", f"must be in [0, {q.length_m}) (quilt.length_m)")
+
+
+def load(path: str | Path | None = None, overrides: dict | None = None) -> Scenario:
+    """The default scenario, overlaid with the TOML file ``path`` (if any) and ``overrides``."""
+    from quiltroll.presets import default_dict
+
+    data = default_dict()
+    base_dir: Path = Path(".")
+    if path is not None:
+        p = Path(path)
+        try:
+            text = p.read_text()
+        except FileNotFoundError:
+            raise ScenarioError(str(p), "file not found") from None
+        except OSError as exc:
+            raise ScenarioError(str(p), f"cannot read: {exc.strerror}") from None
+        try:
+            user = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ScenarioError(str(p), f"malformed TOML: {exc}") from None
+        data = merge(data, user)
+        base_dir = p.parent
+    if overrides:
+        data = merge(data, overrides)
+    return from_dict(data, base_dir=base_dir)
