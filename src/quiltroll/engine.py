@@ -3,7 +3,7 @@
 Each step: ``mj_step1`` (positions, velocities), the lateral bushing wrenches in numpy written to
 ``xfrc_applied``, ``mj_step2`` (forces, constraint solve, integration). The drive is a position
 servo following the speed ramp ``theta_ref(t)`` (speed ramped up linearly over
-:data:`RAMP_S`), so ``actuator_force`` is the motor torque the roll-up needs.
+:data:`quiltroll.drive.RAMP_S`), so ``actuator_force`` is the motor torque the roll-up needs.
 """
 
 from __future__ import annotations
@@ -17,12 +17,11 @@ import mujoco
 import numpy as np
 
 from quiltroll import theory
+from quiltroll.drive import RAMP_S, reference_angle_rad
 from quiltroll.model import Built, build
 from quiltroll.result import CHANNEL_UNITS, Result, summarize
 from quiltroll.scenario import AUTO, Scenario
 
-RAMP_S = 0.5
-"""Time [s] over which the drive speed is ramped from 0 to the set speed (no step in speed)."""
 
 
 @dataclass
@@ -51,13 +50,6 @@ class EnergyLedger:
         gained = (self.potential_J - self.potential0_J) + (self.kinetic_J - self.kinetic0_J) + self.bushing_elastic_J
         lost = -self.constraint_J + self.hinge_damping_J + self.bushing_damping_J
         return self.motor_J - gained - lost
-
-
-def reference_angle_rad(t_s: float, speed_rad_s: float) -> float:
-    """Drive angle set-point [rad]: speed ramped linearly over :data:`RAMP_S`, then constant."""
-    if t_s < RAMP_S:
-        return 0.5 * speed_rad_s * t_s * t_s / RAMP_S
-    return speed_rad_s * (t_s - 0.5 * RAMP_S)
 
 
 def auto_duration_s(sc: Scenario) -> float:

@@ -57,3 +57,29 @@ def drive_torque_Nm(rolled_m, slope_rad, *, width_m: float, areal_density_kg_m2:
     r = spiral_radius_m(rolled_m, shaft_radius_m, thickness_m)
     a = np.asarray(slope_rad)
     return g * r * (k * np.cos(a) + np.sin(a))
+
+
+def theory_curve(sc, n: int = 400) -> dict[str, np.ndarray]:
+    """The quasi-static load curve along the roll path of scenario ``sc`` (no MuJoCo).
+
+    The roll starts at the quilt's lower end and winds ``S`` from 0 to
+    ``length - stop_margin``; its contact point is ``S`` up the profile from the quilt end, so
+    the slope is that of the roof there (0 on the apron). Time follows from the spiral angle,
+    Eq. 11, at the drive speed (plus half the speed ramp of the engine).
+    Returns channels ``t_s, rolled_length_m, roll_radius_m, spiral_angle_deg, slope_deg,
+    theory_torque_Nm``.
+    """
+    from quiltroll.drive import RAMP_S
+    from quiltroll.geometry import build_profile
+
+    q, sh = sc.quilt, sc.shaft
+    profile = build_profile(sc.greenhouse, sc.base_dir)
+    s = np.linspace(0.0, q.length_m - sc.numerics.stop_margin_m, n)
+    slope = profile.slope_rad(q.length_m - s)
+    angle = spiral_angle_rad(s, sh.radius_m, q.thickness_m)
+    t = angle / np.radians(sc.drive.speed_deg_s) + 0.5 * RAMP_S
+    torque = drive_torque_Nm(s, slope, width_m=q.width_m, areal_density_kg_m2=q.areal_density_kg_m2,
+                             shaft_mass_kg=sh.mass_kg, shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m,
+                             k=sc.theory.rolling_resistance_k)
+    return {"t_s": t, "rolled_length_m": s, "roll_radius_m": spiral_radius_m(s, sh.radius_m, q.thickness_m),
+            "spiral_angle_deg": np.degrees(angle), "slope_deg": np.degrees(slope), "theory_torque_Nm": torque}

@@ -1,0 +1,3 @@
+from quiltroll.cli import entry
+
+entry()

@@ -1,0 +1,111 @@
+"""Command line: ``quiltroll run`` and ``quiltroll theory`` (thin; the work is in the library).
+
+Bad input prints one line ``quiltroll: error: FIELD: ALLOWED`` and exits with code 2.
+A run that diverges keeps and writes its partial results and exits with code 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from quiltroll.errors import ScenarioError
+
+
+def _positive(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number > 0; got {text!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"must be a number > 0; got {text!r}")
+    return v
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="quiltroll", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="simulate a roll-up and write timeseries, summary, scenario, plot")
+    run.add_argument("scenario", nargs="?", help="scenario TOML (overlays the built-in paper default)")
+    run.add_argument("--out", default="runs/default", help="output directory (default: runs/default)")
+    run.add_argument("--duration", type=_positive, help="simulated time [s] (default: until wound)")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    th = sub.add_parser("theory", help="quasi-static load curve of Eq. 3-13 (no simulation)")
+    th.add_argument("scenario", nargs="?", help="scenario TOML")
+    th.add_argument("--out", default="runs/theory", help="output directory (default: runs/theory)")
+    return p
+
+
+def _cmd_theory(args) -> int:
+    import pandas as pd
+
+    from quiltroll import plots, scenario, theory
+
+    sc = scenario.load(args.scenario)
+    curve = theory.theory_curve(sc)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    pd.DataFrame(curve).to_csv(out / "theory.csv", index=False, float_format="%.6g")
+    (out / "scenario.toml").write_text(sc.dumps())
+    plots.save(plots.torque_figure(curve, title="Quasi-static roll-up load, Eq. 13"), out / "theory.png")
+    i = int(curve["theory_torque_Nm"].argmax())
+    print(f"theory peak {curve['theory_torque_Nm'][i]:.2f} N m at t = {curve['t_s'][i]:.1f} s, "
+          f"slope {curve['slope_deg'][i]:.1f} deg, rolled {curve['rolled_length_m'][i]:.2f} m -> {out}")
+    return 0
+
+
+def _cmd_run(args) -> int:
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    from quiltroll import engine, plots, scenario, theory
+
+    sc = scenario.load(args.scenario)
+    console = Console(stderr=True)
+    out = Path(args.out)
+    with Progress(TextColumn("[bold]roll-up"), BarColumn(), TextColumn("{task.fields[t]:.1f} s sim"),
+                  TimeElapsedColumn(), TimeRemainingColumn(), console=console,
+                  disable=args.quiet or not console.is_terminal) as bar:
+        task = bar.add_task("run", total=1.0, t=0.0)
+
+        def progress(t_s, total_s):
+            bar.update(task, completed=min(t_s / total_s, 1.0), t=t_s)
+
+        res = engine.simulate(sc, duration_s=args.duration, progress=progress)
+    res.save(out)
+    plots.save(plots.torque_figure(res.channels, title="quiltroll roll-up: drive torque",
+                                   theory=theory.theory_curve(sc)), out / "torque.png")
+    s = res.summary
+    for w in s["warnings"]:
+        console.print(f"[yellow]warning:[/] {w}")
+    if s["max_torque_Nm"] is not None:
+        console.print(
+            f"peak {s['max_torque_Nm']:.2f} N m at t = {s['t_at_max_s']:.1f} s (slope {s['slope_at_max_deg']:.1f} deg); "
+            f"theory peak {s['max_theory_torque_Nm']:.2f} N m; mean |sim - theory| "
+            f"{s['mean_abs_dev_from_theory_Nm']:.2f} N m")
+    console.print(f"{s['stop_reason']} after {s['sim_s']:.1f} s simulated in {s['wall_s']:.1f} s wall "
+                  f"(dt {s['dt_s'] * 1e3:.2f} ms) -> {out}")
+    if not s["stable"]:
+        console.print("[red]the run diverged; the partial results above were kept[/]")
+        return 1
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return {"run": _cmd_run, "theory": _cmd_theory}[args.command](args)
+    except ScenarioError as exc:
+        print(f"quiltroll: error: {exc}", file=sys.stderr)
+        return 2
+
+
+def entry() -> None:
+    sys.exit(main())
+
+
+if __name__ == "__main__":
+    entry()

@@ -1,0 +1,78 @@
+"""Roof profiles: the fitted arc, arc length, slopes, projection, measured points."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quiltroll import geometry
+from quiltroll.errors import ScenarioError
+
+W, H, RIDGE = 2.0, 1.5, math.radians(10.0)  # Table 3 span and height, Section 4.5 ridge slope
+
+
+def test_fit_arc_by_hand():
+    arc = geometry.fit_arc(W, H, RIDGE)
+    # chord angle atan(1.5/2) = 36.8699 deg -> foot slope 2*36.8699 - 10 = 63.7398 deg
+    assert math.degrees(arc.foot_slope_rad) == pytest.approx(63.7398, abs=1e-4)
+    # R = chord / (2 sin(turn/2)) = 2.5 / (2 sin(26.8699 deg)) = 2.76569 m
+    assert arc.radius_m == pytest.approx(2.5 / (2 * math.sin(math.radians(26.8699))), rel=1e-5)
+    # foot and ridge on the circle
+    cy, cz = arc.center_yz
+    assert math.hypot(0 - cy, 0 - cz) == pytest.approx(arc.radius_m, rel=1e-12)
+    assert math.hypot(W - cy, H - cz) == pytest.approx(arc.radius_m, rel=1e-12)
+    assert arc.length_m == pytest.approx(2.594045, abs=1e-5)
+
+
+def test_profile_length_slope_and_points():
+    p = geometry.arc_profile(W, H, RIDGE, apron_m=1.0)
+    arc = p.arc
+    assert p.roof_length_m == pytest.approx(arc.length_m, rel=1e-7)
+    assert p.total_length_m == pytest.approx(arc.length_m + 1.0, rel=1e-7)
+    np.testing.assert_allclose(p.point(0.0), [W, H], atol=1e-12)
+    np.testing.assert_allclose(p.point(p.roof_length_m), [0.0, 0.0], atol=1e-7)
+    np.testing.assert_allclose(p.point(p.roof_length_m + 0.5), [-0.5, 0.0], atol=1e-7)
+    u = np.linspace(0, p.roof_length_m, 50)
+    # on a circle the slope grows linearly with arc length: alpha = alpha_ridge + u / R
+    np.testing.assert_allclose(p.slope_rad(u), RIDGE + u / arc.radius_m, atol=1e-6)
+    assert p.slope_rad(p.roof_length_m + 0.2) == 0.0
+
+
+def test_projection_recovers_position_and_distance():
+    p = geometry.arc_profile(W, H, RIDGE, apron_m=1.0)
+    for u0 in (0.3, 1.0, 2.2, 3.0):
+        pt = p.point(u0) + 0.08 * p.normal(u0)
+        u, dist = p.project(pt)
+        assert float(u) == pytest.approx(u0, abs=1e-4)
+        assert float(dist) == pytest.approx(0.08, abs=1e-5)
+
+
+def test_points_profile_matches_arc(tmp_path):
+    arc = geometry.fit_arc(W, H, RIDGE)
+    a = np.linspace(arc.ridge_slope_rad, arc.foot_slope_rad, 200)
+    cy, cz = arc.center_yz
+    pts = np.column_stack([cy - arc.radius_m * np.sin(a), cz + arc.radius_m * np.cos(a)])
+    f = tmp_path / "roof.csv"
+    f.write_text("y_m,z_m\n" + "\n".join(f"{y:.9f},{z:.9f}" for y, z in pts))
+    p = geometry.points_profile(geometry.read_points_csv(f), apron_m=0.0)
+    # chord polygon of 199 segments: relative length deficit ~ (turn/199)^2/24
+    assert p.roof_length_m == pytest.approx(arc.length_m, rel=1e-5)
+    assert math.degrees(p.ridge_slope_rad) == pytest.approx(10.0, abs=0.2)
+
+
+def test_points_profile_rejects_non_convex_and_bad_files(tmp_path):
+    with pytest.raises(ScenarioError, match="convex"):
+        geometry.points_profile(np.array([[0, 0], [1, 0.2], [2, 1.5]]), 0.0)
+    with pytest.raises(ScenarioError, match="rise"):
+        geometry.points_profile(np.array([[0, 0], [1, 1.0], [2, 0.5]]), 0.0)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("a,b\n1,2\n")
+    with pytest.raises(ScenarioError, match="y_m,z_m"):
+        geometry.read_points_csv(bad)
+    with pytest.raises(ScenarioError, match="cannot read"):
+        geometry.read_points_csv(tmp_path / "missing.csv")
+
+
+def test_arc_rejects_impossible_ridge_slope():
+    with pytest.raises(ScenarioError, match="greenhouse.ridge_slope_deg"):
+        geometry.fit_arc(W, H, math.radians(40.0))

@@ -1,0 +1,96 @@
+"""Scenario defaults (the paper's values), overlay, validation errors, CLI error handling."""
+
+import math
+
+import pytest
+
+from quiltroll import cli, presets, scenario
+from quiltroll.errors import ScenarioError
+
+
+def test_default_is_the_paper_setup(default_scenario):
+    sc = default_scenario
+    # Table 3
+    assert (sc.greenhouse.length_m, sc.greenhouse.span_m, sc.greenhouse.ridge_height_m) == (3.0, 2.0, 1.5)
+    assert (sc.shaft.mass_kg, sc.shaft.diameter_m, sc.drive.speed_deg_s) == (16.08, 0.066, 16.8)
+    # Table 2 case 1, Section 4.3 (350 fragments), Section 2 (E, mu)
+    assert (sc.quilt.thickness_m, sc.quilt.length_m) == (0.015, 3.0)
+    assert sc.quilt.rows * sc.quilt.columns == 350
+    assert (sc.quilt.youngs_modulus_Pa, sc.quilt.poisson_ratio) == (1.32e9, 0.35)
+    # 2.8 r/min = 16.8 deg/s (Section 4.3)
+    assert 2.8 * 360 / 60 == pytest.approx(sc.drive.speed_deg_s)
+
+
+def test_overlay_changes_only_named_keys(tmp_path):
+    f = tmp_path / "s.toml"
+    f.write_text("[quilt]\nthickness_m = 0.02\n[numerics]\ntimestep_s = 0.001\n")
+    sc = scenario.load(f)
+    assert sc.quilt.thickness_m == 0.02
+    assert sc.numerics.timestep_s == 0.001
+    base = presets.default()
+    assert sc.quilt.length_m == base.quilt.length_m and sc.shaft == base.shaft
+
+
+def test_resolved_scenario_roundtrips(tmp_path, default_scenario):
+    f = tmp_path / "resolved.toml"
+    f.write_text(default_scenario.dumps())
+    assert scenario.load(f) == scenario.from_dict(default_scenario.to_dict(), base_dir=tmp_path)
+
+
+@pytest.mark.parametrize("overlay, field, text", [
+    ({"quilt": {"colour": "red"}}, "quilt.colour", "unknown key"),
+    ({"roof": {}}, "roof", "unknown section"),
+    ({"quilt": {"thickness_m": -0.01}}, "quilt.thickness_m", "(0, 0.5]"),
+    ({"quilt": {"thickness_m": 0.0}}, "quilt.thickness_m", "(0, 0.5]"),
+    ({"quilt": {"thickness_m": math.nan}}, "quilt.thickness_m", "must be in"),
+    ({"shaft": {"mass_kg": "heavy"}}, "shaft.mass_kg", "must be a number"),
+    ({"quilt": {"rows": 3.5}}, "quilt.rows", "integer"),
+    ({"quilt": {"stiffness_model": "fancy"}}, "quilt.stiffness_model", "one of"),
+    ({"quilt": {"length_m": 5.0}}, "quilt.length_m", "roof 2.594 m plus apron"),
+    ({"quilt": {"width_m": 4.0}}, "quilt.width_m", "greenhouse.length_m"),
+    ({"numerics": {"timestep_s": "fast"}}, "numerics.timestep_s", '"auto"'),
+    ({"greenhouse": {"profile": "points"}}, "greenhouse.profile_csv", "required"),
+])
+def test_bad_values_name_field_and_range(overlay, field, text):
+    with pytest.raises(ScenarioError) as exc:
+        scenario.load(overrides=overlay)
+    assert exc.value.field == field
+    assert text in str(exc.value)
+
+
+def _run_cli(args, capsys):
+    rc = cli.main(args)
+    err = capsys.readouterr().err
+    return rc, err
+
+
+def test_cli_missing_file_is_one_line_exit_2(tmp_path, capsys):
+    rc, err = _run_cli(["run", str(tmp_path / "nope.toml"), "--out", str(tmp_path / "o")], capsys)
+    assert rc == 2
+    assert err.strip().count("\n") == 0 and "file not found" in err and "Traceback" not in err
+
+
+def test_cli_malformed_toml_exit_2(tmp_path, capsys):
+    f = tmp_path / "bad.toml"
+    f.write_text("[quilt\nthickness_m = ")
+    rc, err = _run_cli(["theory", str(f), "--out", str(tmp_path / "o")], capsys)
+    assert rc == 2 and "malformed TOML" in err and err.strip().count("\n") == 0
+
+
+def test_cli_quilt_longer_than_roof_exit_2(tmp_path, capsys):
+    f = tmp_path / "long.toml"
+    f.write_text("[quilt]\nlength_m = 4.0\n")
+    rc, err = _run_cli(["run", str(f), "--out", str(tmp_path / "o")], capsys)
+    assert rc == 2 and err.startswith("quiltroll: error: quilt.length_m: must be in (0, 3.594]")
+
+
+def test_cli_bad_duration_exit_2(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["run", "--duration", "-3", "--out", str(tmp_path)])
+    assert exc.value.code == 2
+    assert "must be a number > 0" in capsys.readouterr().err
+
+
+def test_cli_theory_writes_outputs(tmp_path, capsys):
+    assert cli.main(["theory", "--out", str(tmp_path)]) == 0
+    assert {p.name for p in tmp_path.iterdir()} == {"theory.csv", "theory.png", "scenario.toml"}

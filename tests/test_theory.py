@@ -1,0 +1,64 @@
+"""The paper's quasi-static equations (Eq. 6-13) against hand-computed values and identities."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quiltroll import theory
+
+R0, DELTA = 0.033, 0.015  # Table 3 shaft radius, Table 2 case 1 thickness [m]
+
+
+def test_spiral_radius_hand_value():
+    # Eq. 12 by hand: sqrt(0.033^2 + 1.0 * 0.015 / pi) = sqrt(0.001089 + 0.00477465) = 0.0765744
+    assert theory.spiral_radius_m(1.0, R0, DELTA) == pytest.approx(0.0765744, abs=1e-7)
+    assert theory.spiral_radius_m(0.0, R0, DELTA) == R0
+
+
+def test_spiral_angle_inverts_rolled_length():
+    s = np.linspace(0.0, 3.0, 31)
+    theta = theory.spiral_angle_rad(s, R0, DELTA)
+    np.testing.assert_allclose(theory.rolled_length_m(theta, R0, DELTA), s, atol=1e-12)
+
+
+def test_archimedes_radius_eq9_matches_eq12():
+    # Eq. 9 r = r0 + delta theta / 2 pi at the angle of Eq. 11 equals Eq. 12
+    s = np.linspace(0.0, 3.0, 31)
+    theta = theory.spiral_angle_rad(s, R0, DELTA)
+    np.testing.assert_allclose(R0 + DELTA * theta / (2 * math.pi), theory.spiral_radius_m(s, R0, DELTA), rtol=1e-12)
+
+
+def test_rolled_length_derivative_is_radius():
+    # Eq. 10: dS/dtheta = r(theta), the wound length per radian is the current radius
+    theta = np.linspace(0.0, 30.0, 3001)
+    s = theory.rolled_length_m(theta, R0, DELTA)
+    ds = np.gradient(s, theta)
+    np.testing.assert_allclose(ds[1:-1], R0 + DELTA * theta[1:-1] / (2 * math.pi), rtol=1e-6)
+
+
+def test_drive_torque_hand_value():
+    # Eq. 13 by hand for S = 1 m, alpha = 30 deg, k = 0.05, L = 3 m, rho = 1.5 kg/m^2, m0 = 16.08 kg:
+    # G = (16.08 + 3 * 1 * 1.5) * 9.81 = 201.8898 N; r = 0.0765744 m;
+    # k cos a + sin a = 0.05 * 0.8660254 + 0.5 = 0.5433013; M = 201.8898 * 0.0765744 * 0.5433013 = 8.39924 N m
+    m = theory.drive_torque_Nm(1.0, math.radians(30), width_m=3.0, areal_density_kg_m2=1.5, shaft_mass_kg=16.08,
+                               shaft_radius_m=R0, thickness_m=DELTA, k=0.05)
+    assert m == pytest.approx(8.39924, rel=1e-5)
+
+
+def test_drive_torque_flat_is_rolling_resistance_only():
+    # alpha = 0: M = G r k (Eq. 6)
+    m = theory.drive_torque_Nm(0.0, 0.0, width_m=3.0, areal_density_kg_m2=1.5, shaft_mass_kg=10.0,
+                               shaft_radius_m=0.05, thickness_m=0.02, k=0.1)
+    assert m == pytest.approx(10.0 * 9.81 * 0.05 * 0.1, rel=1e-12)
+
+
+def test_theory_curve_of_default(default_scenario):
+    c = theory.theory_curve(default_scenario)
+    # starts at the quilt's lower end on the apron (slope 0), ends near the ridge
+    assert c["slope_deg"][0] == 0.0
+    assert c["rolled_length_m"][-1] == pytest.approx(3.0 - default_scenario.numerics.stop_margin_m)
+    assert np.all(np.diff(c["t_s"]) > 0)
+    # on the roof the slope falls monotonically as the roll climbs
+    on_roof = c["slope_deg"] > 0
+    assert np.all(np.diff(c["slope_deg"][on_roof]) < 0)
