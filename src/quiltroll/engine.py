@@ -141,8 +141,10 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         ncon = d.ncon
         pen = float(-d.contact.dist[:ncon].min()) if ncon else 0.0
         center = np.array([d.qpos[iy], d.qpos[iz]]) + b.shaft_center0
-        u_c, radius = b.profile.project(center)
-        u_c, radius = float(u_c), float(radius)
+        u_c, axis_to_roof = b.profile.project(center)
+        u_c = float(u_c)
+        # lever radius: shaft axis to the midline of the quilt layer entering the roll
+        radius = float(axis_to_roof) - 0.5 * q.thickness_m
         rolled = b.u_end0_m - u_c
         angle = -float(d.qpos[ia])
         rolled_angle = float(theory.rolled_length_m(max(angle, 0.0), sh.radius_m, q.thickness_m))

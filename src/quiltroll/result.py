@@ -31,8 +31,10 @@ CHANNEL_UNITS: dict[str, str] = {
 interval (positive winds the quilt); ``theory_torque_Nm`` is Eq. 13 with the simulated rolled
 length (the roll's travel along the roof) and the roof slope at the roll's contact point;
 ``theory_torque_angle_Nm`` the same with the rolled length from the shaft angle (Eq. 10);
-``roll_radius_m`` the distance of the shaft axis from the roof (the roll's outer radius);
-``theory_radius_m`` Eq. 12 for the simulated rolled length."""
+``roll_radius_m`` the lever radius of the roll: distance from the shaft axis to the roof minus
+half a thickness, i.e. to the midline of the quilt layer entering the roll, which lies between
+roll and roof (a real roll grows in steps of one thickness per turn; Eq. 12's spiral radius is
+the mean of this step curve); ``theory_radius_m`` Eq. 12 for the simulated rolled length."""
 
 
 @dataclass

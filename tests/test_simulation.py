@@ -1,0 +1,129 @@
+"""Short MuJoCo runs on small grids: stability, determinism, invariants, convergence.
+
+The roof-only scenario below is Table 2 case 4 (quilt 200 cm, fits on the 2.59 m roof, no apron):
+the roll starts on the steep lower roof, so a short run exercises the loaded part of the curve.
+"""
+
+import numpy as np
+import pytest
+
+from quiltroll import cli, engine, presets
+
+
+def _roof_only(**quilt):
+    return presets.default().replace(quilt={"length_m": 2.0, **quilt}, greenhouse={"apron_m": 0.0})
+
+
+@pytest.fixture(scope="module")
+def small_grid_run():
+    """3 columns x 35 rows for 12 s, with the energy ledger."""
+    return engine.simulate(_roof_only(columns=3), duration_s=12.0, energy=True)
+
+
+def test_small_grid_is_stable_and_deterministic(small_grid_run):
+    again = engine.simulate(_roof_only(columns=3), duration_s=12.0, energy=True)
+    assert small_grid_run.summary["stable"] and small_grid_run.summary["stop_reason"] == "duration"
+    for name, values in small_grid_run.channels.items():
+        np.testing.assert_array_equal(values, again.channels[name], err_msg=name)
+
+
+def test_energy_balance(small_grid_run):
+    # motor work = gain in potential + kinetic + bushing elastic energy + dissipation (friction and
+    # soft contacts through the constraint forces, joint and bushing damping). Tolerance 1 % of the
+    # motor work: the residual is the integrator's own error (measured 0.4 % at dt = 2 ms).
+    e = small_grid_run.summary["energy"]
+    assert e["motor_J"] > 10.0
+    assert abs(e["residual_J"]) < 0.01 * e["motor_J"]
+    # the roll-up lifts the shaft and quilt: most of the work goes into potential energy
+    assert e["potential_J"] - e["potential0_J"] > 0.8 * e["motor_J"]
+
+
+def test_no_interpenetration(small_grid_run):
+    # deepest contact over the run stays under 20 % of the quilt thickness (3 mm of 15 mm)
+    assert small_grid_run.channels["max_penetration_m"].max() < 0.2 * 0.015
+
+
+def test_symmetric_grid_equals_single_column(small_grid_run):
+    # uniform quilt and drive across the width: 3 columns carry the same load as 1 column of full
+    # width; the mean torque agrees to 0.5 % (measured 0.01 %), instants within 5 % of the peak
+    one = engine.simulate(_roof_only(columns=1), duration_s=12.0)
+    a, b = small_grid_run.channels["torque_Nm"], one.channels["torque_Nm"]
+    assert a.mean() == pytest.approx(b.mean(), rel=5e-3)
+    assert np.abs(a - b).max() < 0.05 * b.max()
+
+
+@pytest.fixture(scope="module")
+def refinement():
+    """Single-column quilt at 35 and 70 rows, the first 40 s of the roll-up."""
+    return {rows: engine.simulate(_roof_only(columns=1, rows=rows), duration_s=40.0) for rows in (35, 70)}
+
+
+def _after_start(res):
+    return res.channels["t_s"] > 3.0
+
+
+def test_torque_approaches_theory_as_rows_refine(refinement):
+    # coarse fragments wind a polygon whose lever arm exceeds the spiral radius: the mean torque is
+    # above the quasi-static theory and the excess shrinks with refinement (full roll-up measured:
+    # 1.24x at 35 rows, 1.10x at 70 rows)
+    ratios = {}
+    for rows, res in refinement.items():
+        on = _after_start(res)
+        ratios[rows] = res.channels["torque_Nm"][on].mean() / res.channels["theory_torque_Nm"][on].mean()
+    assert 1.0 < ratios[70] < ratios[35]
+    assert ratios[70] < 1.2
+
+
+def test_roll_radius_follows_eq12(refinement):
+    # Lever radius of the simulated roll (shaft axis to the midline of the layer entering it) vs
+    # Eq. 12 for the simulated rolled length. A real roll grows in steps of one thickness per turn
+    # (the layer steps over the quilt's start), which Eq. 12 averages: the instantaneous radius
+    # stays within -delta/2 .. +delta/2 of the spiral, plus the polygon excess l^2/(8 r) of flat
+    # fragments of length l, plus 1 mm for contact compliance and the initial 1 mm clearance.
+    # Over the run the mean error is below the mean polygon excess (measured: 4.0 of 8.3 mm at
+    # 35 rows, 0.27 of 2.1 mm at 70 rows). The 35-row polygon is too coarse for the small-l bound
+    # at the start (fragment 5.7 cm on a 6.6 cm shaft), so the band is checked at 70 rows.
+    delta = 0.015
+    mean_err = {}
+    for rows, res in refinement.items():
+        on = _after_start(res)
+        r_sim, r_th = res.channels["roll_radius_m"][on], res.channels["theory_radius_m"][on]
+        poly = (2.0 / rows) ** 2 / (8 * r_th)
+        err = r_sim - r_th
+        assert abs(err.mean()) < poly.mean(), rows
+        mean_err[rows] = np.abs(err).mean()
+        if rows == 70:
+            assert np.all(err > -delta / 2 - 1e-3)
+            assert np.all(err < delta / 2 + poly + 1e-3)
+    assert mean_err[70] < mean_err[35]
+
+
+def test_rolled_length_from_angle_converges_to_travel(refinement):
+    # Eq. 10 (tight spiral) vs the roll's travel along the roof: agree better with finer rows
+    gaps = {rows: abs(res.channels["rolled_length_m"][-1] - res.channels["rolled_length_angle_m"][-1])
+            for rows, res in refinement.items()}
+    assert gaps[70] < gaps[35]
+
+
+def test_user_timestep_beyond_limit_warns_and_divergence_keeps_partial_results(tmp_path, capsys):
+    # explicit bushings at 2 ms on the paper's E = 1.32 GPa are far beyond the 1.9e-5 s limit
+    sc = _roof_only(columns=3).replace(numerics={"bushing_integration": "explicit", "timestep_s": 0.002})
+    res = engine.simulate(sc, duration_s=5.0)
+    assert any("exceeds the stability limit" in w and "bushing" in w for w in res.summary["warnings"])
+    assert not res.summary["stable"] and res.summary["stop_reason"].startswith("diverged")
+    assert len(res.channels["t_s"]) > 0 and res.summary["sim_s"] < 5.0
+    # the CLI says so, writes what it has and exits with 1
+    f = tmp_path / "explicit.toml"
+    f.write_text(sc.dumps())
+    out = tmp_path / "out"
+    assert cli.main(["run", str(f), "--out", str(out), "--duration", "5", "--quiet"]) == 1
+    assert (out / "timeseries.csv").exists() and (out / "summary.json").exists()
+    assert "diverged" in capsys.readouterr().err
+
+
+def test_auto_timestep_honours_explicit_bushing_limit():
+    from quiltroll.model import build
+
+    b = build(_roof_only(columns=3).replace(numerics={"bushing_integration": "explicit"}))
+    assert b.dt_s == pytest.approx(min(b.dt_limits_s.values()))
+    assert b.dt_s < 1e-4 and not b.warnings
