@@ -277,8 +277,9 @@ def _check_consistency(sc: Scenario) -> None:
             "quilt.length_m",
             f"must be in (0, {prof.total_length_m:.3f}] m: roof {prof.roof_length_m:.3f} m plus apron "
             f"{gh.apron_m} m; got {q.length_m}")
-    if q.thickness_m >= q.row_length_m:
-        raise ScenarioError("quilt.rows", f"fragments must be longer than thick: rows < {q.length_m / q.thickness_m:.0f}")
+    if q.thickness_m > q.row_length_m:
+        raise ScenarioError("quilt.rows", f"must be in [2, {int(q.length_m / q.thickness_m)}] so that fragments are "
+                                          f"at least as long as the quilt is thick; got {q.rows}")
     if sc.numerics.stop_margin_m >= q.length_m:
         raise ScenarioError("numerics.stop_margin_m", f"must be in [0, {q.length_m}) (quilt.length_m)")
 
