@@ -60,7 +60,7 @@ def _pair(displacement, rotvec, vel=(0, 0, 0), omega=(0, 0, 0)):
     cvel = np.zeros((3, 6))
     cvel[2, :3] = omega
     cvel[2, 3:] = vel
-    root = xipos.copy()  # each body its own root: cvel is then at its own COM
+    root = xipos.copy()  # subtree COM of each body = its own COM (each its own root)
     return xmat, xipos, cvel, root
 
 
@@ -73,7 +73,7 @@ def test_force_is_minus_k_r_and_balances_momentum():
     disp = np.array([0.01, -0.02, 0.005])
     rv = np.array([0.01, -0.02, 0.03])
     xmat, xipos, cvel, root = _pair(disp, rv)
-    fi, ti, fj, tj = bs.wrench(None, xmat, xipos, cvel, root, 1e-3, implicit=False)
+    fi, ti, fj, tj = bs.wrench(xmat, xipos, cvel, root, 1e-3, implicit=False)
     np.testing.assert_allclose(fj[0], -np.array([100.0, 200.0, 300.0]) * disp)
     np.testing.assert_allclose(fi + fj, 0.0, atol=1e-12)
     # total moment about the origin vanishes (forces act at one point, couples are opposite)
@@ -94,7 +94,7 @@ def test_rigid_rotation_of_pair_gives_no_force():
     cvel[1:, :3] = omega
     # cvel's linear part is the velocity of the point at the root (the origin here): 0 for a
     # rigid rotation about the origin; j's COM then moves with omega x p_j
-    fi, ti, fj, tj = bs.wrench(None, xmat, xipos, cvel, np.zeros((3, 3)), 1e-3, implicit=False)
+    fi, ti, fj, tj = bs.wrench(xmat, xipos, cvel, np.zeros((3, 3)), 1e-3, implicit=False)
     np.testing.assert_allclose(fj, 0.0, atol=1e-12)
     np.testing.assert_allclose(tj, 0.0, atol=1e-12)
 
@@ -102,11 +102,11 @@ def test_rigid_rotation_of_pair_gives_no_force():
 def test_implicit_tends_to_explicit_for_small_step():
     bs = _set(c=(0.5,) * 6)
     xmat, xipos, cvel, root = _pair([0.01, 0.0, 0.0], [0.0, 0.0, 0.01], vel=(0.1, 0, 0))
-    fe = bs.wrench(None, xmat, xipos, cvel, root, 1e-3, implicit=False)[2]
-    fi = bs.wrench(None, xmat, xipos, cvel, root, 1e-9, implicit=True)[2]
+    fe = bs.wrench(xmat, xipos, cvel, root, 1e-3, implicit=False)[2]
+    fi = bs.wrench(xmat, xipos, cvel, root, 1e-9, implicit=True)[2]
     np.testing.assert_allclose(fi, fe, rtol=1e-6)
     # and is softer (never stiffer) at a large step
-    fbig = bs.wrench(None, xmat, xipos, cvel, root, 1e-1, implicit=True)[2]
+    fbig = bs.wrench(xmat, xipos, cvel, root, 1e-1, implicit=True)[2]
     assert abs(fbig[0, 0]) < abs(fe[0, 0])
 
 

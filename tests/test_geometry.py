@@ -76,3 +76,14 @@ def test_points_profile_rejects_non_convex_and_bad_files(tmp_path):
 def test_arc_rejects_impossible_ridge_slope():
     with pytest.raises(ScenarioError, match="greenhouse.ridge_slope_deg"):
         geometry.fit_arc(W, H, math.radians(40.0))
+
+
+def test_touch_point_of_a_roll():
+    p = geometry.arc_profile(W, H, RIDGE, apron_m=1.0)
+    u0, radius = 1.2, 0.07
+    center = p.point(u0) + radius * p.normal(u0)
+    u, point, slope, dist = p.touch(center)
+    assert u == pytest.approx(u0, abs=1e-4)
+    np.testing.assert_allclose(point, p.point(u0), atol=1e-4)
+    assert slope == pytest.approx(RIDGE + u0 / p.arc.radius_m, abs=1e-4)
+    assert dist == pytest.approx(radius, abs=1e-5)

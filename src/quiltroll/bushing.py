@@ -71,6 +71,15 @@ def stiffness_diagonal(model: str, youngs_Pa: float, poisson: float, length_m: f
     raise ValueError(f"unknown stiffness model {model!r}")
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (n, 3) arrays (np.cross's axis handling costs more at this size)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
 def rotation_vector(rel: np.ndarray) -> np.ndarray:
     """Rotation vectors [rad] of a stack of rotation matrices ``(n, 3, 3)`` (log map)."""
     tr = np.clip((np.einsum("nii->n", rel) - 1.0) * 0.5, -1.0, 1.0)
@@ -98,9 +107,13 @@ class BushingSet:
         linearly implicit update and for the explicit stability limit (:meth:`critical_dt`).
     preload : array (6,), optional
         ``F0`` of Eq. 1 [N, N m].
+    root_i, root_j : int arrays (n,), optional
+        Root body of each fragment's kinematic tree (MuJoCo's ``body_rootid``), the point about
+        which ``cvel`` is expressed; default: each body is its own root.
     """
 
-    def __init__(self, body_i, body_j, rest_offset, k_diag, c_diag, inv_mass, preload=None):
+    def __init__(self, body_i, body_j, rest_offset, k_diag, c_diag, inv_mass, preload=None,
+                 root_i=None, root_j=None):
         self.bi = np.asarray(body_i, dtype=int)
         self.bj = np.asarray(body_j, dtype=int)
         self.rest = np.asarray(rest_offset, dtype=float)
@@ -109,6 +122,8 @@ class BushingSet:
         self.c = np.broadcast_to(np.asarray(c_diag, dtype=float), (n, 6)).copy()
         self.w = np.asarray(inv_mass, dtype=float)
         self.f0 = np.zeros(6) if preload is None else np.asarray(preload, dtype=float)
+        self.root_i = self.bi.copy() if root_i is None else np.asarray(root_i, dtype=int)
+        self.root_j = self.bj.copy() if root_j is None else np.asarray(root_j, dtype=int)
         self.energy_J = 0.0
         self.power_W = 0.0
 
@@ -122,11 +137,12 @@ class BushingSet:
         omega2 = (self.k * self.w).max()
         return 2.0 / math.sqrt(omega2) if omega2 > 0 else math.inf
 
-    def wrench(self, xpos, xmat, xipos, cvel, subtree_com_root, dt: float, implicit: bool):
+    def wrench(self, xmat, xipos, cvel, subtree_com, dt: float, implicit: bool):
         """Bushing forces for the current state.
 
-        Inputs are MuJoCo's ``data.xpos`` (unused but kept for frames), ``data.xmat`` (nbody, 9),
-        ``data.xipos`` (COMs), ``data.cvel`` (nbody, 6: [rot, lin] at ``subtree_com_root``).
+        Inputs are MuJoCo's ``data.xmat`` (nbody, 9), ``data.xipos`` (COMs), ``data.cvel``
+        (nbody, 6: [rot, lin] at the subtree COM of each body's root) and ``data.subtree_com``;
+        the root of each bushing body is :attr:`root_i` / :attr:`root_j` (set by the model builder).
         Returns ``(force_i, torque_i, force_j, torque_j)`` in world axes at the COMs, and sets
         :attr:`energy_J` (stored elastic energy) and :attr:`power_W` (damping power, >= 0 dissipated).
 
@@ -139,12 +155,12 @@ class BushingSet:
         rj = xmat[bj].reshape(-1, 3, 3)
         pi, pj = xipos[bi], xipos[bj]
         wi, wj = cvel[bi, :3], cvel[bj, :3]
-        vi = cvel[bi, 3:] + np.cross(wi, pi - subtree_com_root[bi])
-        vj = cvel[bj, 3:] + np.cross(wj, pj - subtree_com_root[bj])
+        vi = cvel[bi, 3:] + _cross(wi, pi - subtree_com[self.root_i])
+        vj = cvel[bj, 3:] + _cross(wj, pj - subtree_com[self.root_j])
         dp = pj - pi
         # Relative displacement and velocity of j's COM in i's frame, with i's frame rotation removed.
         d = np.einsum("nki,nk->ni", ri, dp) - self.rest
-        v = np.einsum("nki,nk->ni", ri, vj - vi - np.cross(wi, dp))
+        v = np.einsum("nki,nk->ni", ri, vj - vi - _cross(wi, dp))
         rel = np.einsum("nki,nkl->nil", ri, rj)
         th = rotation_vector(rel)
         om = np.einsum("nki,nk->ni", ri, wj - wi)
@@ -162,7 +178,7 @@ class BushingSet:
         tw = np.einsum("nij,nj->ni", ri, f[:, 3:])
         half = 0.5 * dp
         force_j = fw
-        torque_j = np.cross(-half, fw) + tw
+        torque_j = _cross(-half, fw) + tw
         force_i = -fw
-        torque_i = np.cross(half, -fw) - tw
+        torque_i = _cross(half, -fw) - tw
         return force_i, torque_i, force_j, torque_j

@@ -62,10 +62,14 @@ def _cmd_run(args) -> int:
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from quiltroll import engine, plots, scenario, theory
+    from quiltroll.model import build
 
     sc = scenario.load(args.scenario)
     console = Console(stderr=True)
     out = Path(args.out)
+    built = build(sc)
+    for w in built.warnings:
+        console.print(f"[yellow]warning:[/] {w}")
     with Progress(TextColumn("[bold]roll-up"), BarColumn(), TextColumn("{task.fields[t]:.1f} s sim"),
                   TimeElapsedColumn(), TimeRemainingColumn(), console=console,
                   disable=args.quiet or not console.is_terminal) as bar:
@@ -74,13 +78,11 @@ def _cmd_run(args) -> int:
         def progress(t_s, total_s):
             bar.update(task, completed=min(t_s / total_s, 1.0), t=t_s)
 
-        res = engine.simulate(sc, duration_s=args.duration, progress=progress)
+        res = engine.simulate(sc, duration_s=args.duration, progress=progress, built=built)
     res.save(out)
     plots.save(plots.torque_figure(res.channels, title="quiltroll roll-up: drive torque",
                                    theory=theory.theory_curve(sc)), out / "torque.png")
     s = res.summary
-    for w in s["warnings"]:
-        console.print(f"[yellow]warning:[/] {w}")
     if s["max_torque_Nm"] is not None:
         console.print(
             f"peak {s['max_torque_Nm']:.2f} N m at t = {s['t_at_max_s']:.1f} s (slope {s['slope_at_max_deg']:.1f} deg); "

@@ -90,8 +90,6 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     bush = b.bushings
     implicit = sc.numerics.bushing_integration == "implicit"
     xfrc = d.xfrc_applied
-    root_com = d.subtree_com
-    roots = m.body_rootid
     damping = m.dof_damping.copy()
     damping[dof] = 0.0
     badqacc = mujoco.mjtWarning.mjWARN_BADQACC
@@ -112,7 +110,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         d.ctrl[0] = -reference_angle_rad(d.time + dt, speed)
         mujoco.mj_step1(m, d)
         if len(bush):
-            fi, ti, fj, tj = bush.wrench(d.xpos, d.xmat, d.xipos, d.cvel, root_com[roots], dt, implicit)
+            fi, ti, fj, tj = bush.wrench(d.xmat, d.xipos, d.cvel, d.subtree_com, dt, implicit)
             xfrc[bush.bi, :3] = fi
             xfrc[bush.bi, 3:] = ti
             xfrc[bush.bj, :3] += fj
@@ -141,14 +139,12 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         ncon = d.ncon
         pen = float(-d.contact.dist[:ncon].min()) if ncon else 0.0
         center = np.array([d.qpos[iy], d.qpos[iz]]) + b.shaft_center0
-        u_c, axis_to_roof = b.profile.project(center)
-        u_c = float(u_c)
+        u_c, _, slope, axis_to_roof = b.profile.touch(center)
         # lever radius: shaft axis to the midline of the quilt layer entering the roll
-        radius = float(axis_to_roof) - 0.5 * q.thickness_m
+        radius = axis_to_roof - 0.5 * q.thickness_m
         rolled = b.u_end0_m - u_c
         angle = -float(d.qpos[ia])
         rolled_angle = float(theory.rolled_length_m(max(angle, 0.0), sh.radius_m, q.thickness_m))
-        slope = float(b.profile.slope_rad(u_c))
         rows["t_s"].append(d.time)
         rows["torque_Nm"].append(torque_acc / n_in)
         rows["theory_torque_Nm"].append(float(theory.drive_torque_Nm(max(rolled, 0.0), slope, **theory_kw)))

@@ -169,6 +169,17 @@ class RoofProfile:
         return u.reshape(shape), signed.reshape(shape)
 
 
+    def touch(self, center_yz) -> tuple[float, np.ndarray, float, float]:
+        """Where a roll with axis at ``center_yz`` [m] touches the profile.
+
+        For a round roll on a convex profile the contact is the foot of the perpendicular from the
+        axis. Returns ``(u_m, point_yz, slope_rad, axis_distance_m)``.
+        """
+        u, dist = self.project(center_yz)
+        u = float(u)
+        return u, self.point(u), float(self.slope_rad(u)), float(dist)
+
+
 def arc_profile(span_m: float, height_m: float, ridge_slope_rad: float, apron_m: float) -> RoofProfile:
     """Circular-arc roof fitted to span, ridge height and ridge slope (see :func:`fit_arc`)."""
     arc = fit_arc(span_m, height_m, ridge_slope_rad)

@@ -128,68 +128,39 @@ def _roof_geom(spec: mujoco.MjSpec, profile: RoofProfile, half_len: float, sc: S
         body.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], **common)
 
 
-def build(sc: Scenario, *, energy: bool = False) -> Built:
-    """Compile the scenario into a MuJoCo model.
-
-    ``energy`` enables MuJoCo's potential/kinetic energy computation (for energy-balance checks).
-    """
-    q, sh, gh = sc.quilt, sc.shaft, sc.greenhouse
-    profile = build_profile(gh, sc.base_dir)
-    nr, nc = q.rows, q.columns
-    ly, lx, h = q.row_length_m, q.column_width_m, q.thickness_m
-    r0 = sh.radius_m
-    frag_mass = q.areal_density_kg_m2 * lx * ly
-    warnings: list[str] = []
-
-    spec = mujoco.MjSpec()
-    spec.modelname = "quiltroll"
-    opt = spec.option
-    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    opt.gravity = [0, 0, -9.81]
-    opt.iterations = sc.numerics.solver_iterations
-    if energy:
-        opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
-    spec.compiler.autolimits = True
-    solref = [sc.contact.timeconst_s, sc.contact.dampratio]
-
-    half_len = 0.5 * gh.length_m
-    _roof_geom(spec, profile, half_len + 0.05, sc)
-
-    # --- initial quilt layout: joint points on the roof offset by half a thickness + gap
-    joints = _walk_chain(profile, 0.5 * h + GAP_M, ly, nr)
-    end_yz = joints[-1]
-    u_end0, _ = profile.project(end_yz)
-    u_end0 = float(u_end0)
-    n_end = profile.normal(u_end0)
-    center0 = end_yz + (0.5 * h + GAP_M + r0) * n_end
-
-    # --- shaft (first in the tree)
+def _add_shaft(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, solref: list[float]) -> None:
+    """Roller shaft: slides in the cross-section (y, z), turns about its axis x."""
+    r0 = sc.shaft.radius_m
     shaft = spec.worldbody.add_body(name="shaft", pos=[0, center0[0], center0[1]])
     shaft.add_joint(name="shaft_y", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 1, 0])
     shaft.add_joint(name="shaft_z", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1])
     shaft.add_joint(name="shaft_rot", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0])
-    shaft.add_geom(name="shaft_geom", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[r0, half_len, 0],
-                   quat=[math.sqrt(0.5), 0, math.sqrt(0.5), 0], mass=sh.mass_kg,
+    shaft.add_geom(name="shaft_geom", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                   size=[r0, 0.5 * sc.greenhouse.length_m, 0],
+                   quat=[math.sqrt(0.5), 0, math.sqrt(0.5), 0], mass=sc.shaft.mass_kg,
                    contype=_SHAFT, conaffinity=_WORLD | _EVEN | _ODD, priority=1,
                    friction=[sc.contact.friction_shaft, 0.005, 0.0001], solref=solref,
                    rgba=[0.6, 0.6, 0.65, 1])
     shaft.add_site(name="shaft_mark", pos=[0, 0, r0], size=[0.004, 0, 0])
 
-    # --- quilt columns: chains hanging from the ridge
+
+def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, joints: np.ndarray, solref: list[float]) -> np.ndarray:
+    """Fragment columns: chains hanging from the ridge, each tied to the shaft. Returns names (rows, cols)."""
+    q = sc.quilt
+    nr, nc = q.rows, q.columns
+    ly, lx, h = q.row_length_m, q.column_width_m, q.thickness_m
+    frag_mass = q.areal_density_kg_m2 * lx * ly
     frames = [_frame(joints[r + 1] - joints[r]) for r in range(nr)]
-    frag_body = np.zeros((nr, nc), dtype=int)
     names = np.empty((nr, nc), dtype=object)
     for c in range(nc):
         x_c = -0.5 * q.width_m + (c + 0.5) * lx
         bits = _EVEN if c % 2 == 0 else _ODD
         parent = spec.worldbody
         for r in range(nr):
-            rot = frames[r]
             if r == 0:
-                pos, quat = [x_c, joints[0][0], joints[0][1]], _quat(rot)
+                pos, quat = [x_c, joints[0][0], joints[0][1]], _quat(frames[0])
             else:
-                rel = frames[r - 1].T @ rot
-                pos, quat = [0.0, ly, 0.0], _quat(rel)
+                pos, quat = [0.0, ly, 0.0], _quat(frames[r - 1].T @ frames[r])
             body = parent.add_body(name=f"frag_r{r:02d}_c{c:02d}", pos=pos, quat=quat)
             if r == 0:
                 body.add_joint(name=f"ridge_c{c:02d}", type=mujoco.mjtJoint.mjJNT_BALL,
@@ -207,41 +178,46 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
         eq = spec.add_equality(name=f"tie_c{c:02d}", type=mujoco.mjtEq.mjEQ_CONNECT,
                                objtype=mujoco.mjtObj.mjOBJ_BODY, name1=names[nr - 1, c], name2="shaft")
         eq.data[0:3] = [0.0, ly, 0.0]
+    return names
 
-    # --- drive: position servo tracking the speed ramp about the shaft axis
+
+def _add_drive(spec: mujoco.MjSpec, sc: Scenario) -> None:
+    """Drive: position servo about the shaft axis tracking the speed ramp (engine sets ctrl)."""
     act = spec.add_actuator(name="drive", target="shaft_rot", trntype=mujoco.mjtTrn.mjTRN_JOINT)
     act.set_to_position(kp=sc.drive.servo_kp_Nm_rad, kv=sc.drive.servo_kv_Nms_rad)
 
-    model = spec.compile()
-    for r in range(nr):
-        for c in range(nc):
-            frag_body[r, c] = model.body(names[r, c]).id
 
-    # --- bushings between neighbouring columns of each row
+def _bushings(model: mujoco.MjModel, sc: Scenario, frag_body: np.ndarray) -> BushingSet:
+    """Lateral bushings between neighbouring columns of each row, at rest in the initial layout."""
+    q = sc.quilt
+    ly, lx, h = q.row_length_m, q.column_width_m, q.thickness_m
+    frag_mass = q.areal_density_kg_m2 * lx * ly
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
-    mujoco.mj_comPos(model, data)
     bi = frag_body[:, :-1].reshape(-1)
     bj = frag_body[:, 1:].reshape(-1)
     k_diag = stiffness_diagonal(q.stiffness_model, q.youngs_modulus_Pa, q.poisson_ratio, lx, ly, h)
     rest = np.einsum("nki,nk->ni", data.xmat[bi].reshape(-1, 3, 3), data.xipos[bj] - data.xipos[bi])
-    inv_m = 1.0 / model.body_mass[bi]
+    inv_m = 1.0 / frag_mass
     # Box inertia about the body axes (x along the shaft, y down the roof, z through the thickness).
     inertia = frag_mass / 12.0 * np.array([[ly**2 + h**2, lx**2 + h**2, lx**2 + ly**2]])
     # Effective inverse mass of each coordinate: both fragments, each shared by up to 2 bushings
     # (mass splitting), with the lever arm of the shear forces applied at the midpoint.
-    share = 2.0 if nc > 2 else 1.0
+    share = 2.0 if q.columns > 2 else 1.0
     w = np.empty((len(bi), 6))
     w[:, 0] = 2 * share * inv_m
     w[:, 1] = 2 * share * (inv_m + lx**2 / inertia[:, 2])
     w[:, 2] = 2 * share * (inv_m + lx**2 / inertia[:, 1])
     w[:, 3:] = 2 * share / inertia
-    bushings = BushingSet(bi, bj, rest, k_diag, q.bushing_damping_s * k_diag, w)
+    return BushingSet(bi, bj, rest, k_diag, q.bushing_damping_s * k_diag, w,
+                      root_i=model.body_rootid[bi], root_j=model.body_rootid[bj])
 
-    # --- time step from the stiffest element
-    shaft_inertia = 0.5 * sh.mass_kg * r0**2
+
+def _timestep(sc: Scenario, bushings: BushingSet) -> tuple[float, dict[str, float], list[str]]:
+    """Time step from the stiffest element; a warning if the user's step exceeds it."""
     # Largest admissible step of each element: explicit springs DT_SAFETY x 2/omega; soft
     # contacts timeconst/2 (below that MuJoCo silently stiffens them to 2 dt).
+    shaft_inertia = 0.5 * sc.shaft.mass_kg * sc.shaft.radius_m**2
     limits = {
         "drive servo": DT_SAFETY * 2.0 / math.sqrt(sc.drive.servo_kp_Nm_rad / shaft_inertia),
         "contact (timeconst/2)": 0.5 * sc.contact.timeconst_s,
@@ -249,6 +225,7 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     if sc.numerics.bushing_integration == "explicit":
         limits["bushing (explicit)"] = DT_SAFETY * bushings.critical_dt()
     dt_stable = min(limits.values())
+    warnings = []
     if sc.numerics.timestep_s == AUTO:
         dt = min(DT_MAX_S, dt_stable)
     else:
@@ -258,13 +235,45 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
             warnings.append(
                 f"numerics.timestep_s = {dt:g} s exceeds the stability limit {dt_stable:.3g} s "
                 f"(set by the {worst}); the run may diverge")
-    model.opt.timestep = dt
-    for i in range(model.neq):
-        model.eq_solref[i] = [max(2 * dt, 0.002), 1.0]
+    return dt, limits, warnings
 
+
+def build(sc: Scenario, *, energy: bool = False) -> Built:
+    """Compile the scenario into a MuJoCo model.
+
+    ``energy`` enables MuJoCo's potential/kinetic energy computation (for energy-balance checks).
+    """
+    q = sc.quilt
+    profile = build_profile(sc.greenhouse, sc.base_dir)
+    spec = mujoco.MjSpec()
+    spec.modelname = "quiltroll"
+    opt = spec.option
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.gravity = [0, 0, -9.81]
+    opt.iterations = sc.numerics.solver_iterations
+    if energy:
+        opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    spec.compiler.autolimits = True
+    solref = [sc.contact.timeconst_s, sc.contact.dampratio]
+
+    _roof_geom(spec, profile, 0.5 * sc.greenhouse.length_m + 0.05, sc)
+    # Initial layout: joint points on the roof offset by half a thickness + gap; the shaft sits on
+    # the quilt's lower end (the layer to be wound lies between roll and roof).
+    joints = _walk_chain(profile, 0.5 * q.thickness_m + GAP_M, q.row_length_m, q.rows)
+    u_end0 = float(profile.project(joints[-1])[0])
+    center0 = joints[-1] + (0.5 * q.thickness_m + GAP_M + sc.shaft.radius_m) * profile.normal(u_end0)
+    _add_shaft(spec, sc, center0, solref)  # first in the tree
+    names = _add_quilt(spec, sc, joints, solref)
+    _add_drive(spec, sc)
+    model = spec.compile()
+
+    frag_body = np.vectorize(lambda n: model.body(n).id)(names).astype(int)
+    bushings = _bushings(model, sc, frag_body)
+    dt, limits, warnings = _timestep(sc, bushings)
+    model.opt.timestep = dt
+    model.eq_solref[:] = [max(2 * dt, 0.002), 1.0]
     jid = [model.joint(n).id for n in ("shaft_y", "shaft_z", "shaft_rot")]
-    shaft_qpos = tuple(int(model.jnt_qposadr[j]) for j in jid)
     return Built(model=model, spec=spec, profile=profile, frag_body=frag_body, bushings=bushings,
                  dt_s=dt, dt_limits_s=limits, shaft_body=model.body("shaft").id,
-                 shaft_qpos=shaft_qpos, shaft_dof=int(model.jnt_dofadr[jid[2]]),
+                 shaft_qpos=tuple(int(model.jnt_qposadr[j]) for j in jid), shaft_dof=int(model.jnt_dofadr[jid[2]]),
                  shaft_center0=center0, u_end0_m=u_end0, warnings=warnings)

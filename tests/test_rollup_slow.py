@@ -1,0 +1,46 @@
+"""Whole roll-ups (minutes each): marked slow, run by CI after the default suite."""
+
+import numpy as np
+import pytest
+
+from quiltroll import engine, presets
+
+pytestmark = pytest.mark.slow
+
+
+def test_default_3d_rollup_is_stable_and_matches_reduced_model():
+    # the paper's setup, 35 x 10 fragments, to the end of the roll-up
+    sc = presets.default()
+    full = engine.simulate(sc)
+    s = full.summary
+    assert s["stable"] and s["stop_reason"] == "wound"
+    ch = full.channels
+    assert ch["rolled_length_m"][-1] >= sc.quilt.length_m - sc.numerics.stop_margin_m
+    # the roll ends high on the roof, where the slope approaches the ridge's 10 deg
+    assert ch["slope_deg"][-1] < 20.0
+    # no interpenetration beyond 20 % of the quilt thickness
+    assert ch["max_penetration_m"].max() < 0.2 * sc.quilt.thickness_m
+    # symmetric quilt and drive: one column of full width carries the same load; mean torque
+    # within 1 % (measured 0.1 %), peak within 5 % (measured 0.2 %)
+    one = engine.simulate(sc.replace(quilt={"columns": 1})).summary
+    assert s["mean_torque_Nm"] == pytest.approx(one["mean_torque_Nm"], rel=0.01)
+    assert s["max_torque_Nm"] == pytest.approx(one["max_torque_Nm"], rel=0.05)
+
+
+def test_full_rollup_converges_towards_theory():
+    # Table 2 case 4 (200 cm quilt on the roof), one column: the mean torque over the whole
+    # roll-up approaches the quasi-static theory as the rows are refined (measured: 1.24x at 35,
+    # 1.10x at 70 rows) and the ripple about the theory shrinks
+    ratios, ripple = {}, {}
+    for rows in (35, 70, 130):
+        sc = presets.default().replace(quilt={"length_m": 2.0, "columns": 1, "rows": rows},
+                                       greenhouse={"apron_m": 0.0})
+        res = engine.simulate(sc)
+        assert res.summary["stable"] and res.summary["stop_reason"] == "wound"
+        on = res.channels["t_s"] > 3.0
+        tq, th = res.channels["torque_Nm"][on], res.channels["theory_torque_Nm"][on]
+        ratios[rows] = tq.mean() / th.mean()
+        ripple[rows] = np.std(tq - th)
+    assert ratios[130] < ratios[70] < ratios[35]
+    assert ripple[130] < ripple[35]
+    assert abs(ratios[130] - 1.0) < abs(ratios[70] - 1.0)
