@@ -1,4 +1,4 @@
-"""Command line: ``quiltroll run`` and ``quiltroll theory`` (thin; the work is in the library).
+"""Command line: ``quiltroll run | theory | study | validate`` (thin; the work is in the library).
 
 Bad input prints one line ``quiltroll: error: FIELD: ALLOWED`` and exits with code 2.
 A run that diverges keeps and writes its partial results and exits with code 1.
@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -25,6 +26,33 @@ def _positive(text: str) -> float:
     return v
 
 
+def _jobs(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = 0
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {text!r}")
+    return v
+
+
+def _int_list(text: str) -> tuple[int, ...]:
+    try:
+        vals = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        vals = ()
+    if not vals or min(vals) < 1:
+        raise argparse.ArgumentTypeError(f"must be comma-separated integers >= 1; got {text!r}")
+    return vals
+
+
+def _dt_list(text: str) -> tuple[float | str, ...]:
+    out: list[float | str] = []
+    for x in text.split(","):
+        out.append("auto" if x == "auto" else _positive(x))
+    return tuple(out)
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="quiltroll", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -36,6 +64,16 @@ def _parser() -> argparse.ArgumentParser:
     th = sub.add_parser("theory", help="quasi-static load curve of Eq. 3-13 (no simulation)")
     th.add_argument("scenario", nargs="?", help="scenario TOML")
     th.add_argument("--out", default="runs/theory", help="output directory (default: runs/theory)")
+    st = sub.add_parser("study", help="run a study: table2 (the paper's working conditions) or convergence")
+    st.add_argument("name", choices=["table2", "convergence"])
+    st.add_argument("--scenario", help="base scenario TOML (default: the paper's setup)")
+    st.add_argument("--out", help="output directory (default: runs/study-NAME)")
+    st.add_argument("--jobs", type=_jobs, default=os.cpu_count() or 1, help="parallel workers (default: all cores)")
+    st.add_argument("--duration", type=_positive, help="simulated time per case [s] (default: until wound)")
+    st.add_argument("--rows", type=_int_list, default=(35, 70, 140), help="convergence: rows per column (35,70,140)")
+    st.add_argument("--dt", type=_dt_list, default=("auto", 0.001), help="convergence: time steps [s] (auto,0.001)")
+    st.add_argument("--columns", type=_int_list, default=(1,),
+                    help="convergence: columns (default 1: one column of full width, exact for a symmetric quilt)")
     return p
 
 
@@ -96,10 +134,34 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _cmd_study(args) -> int:
+    from quiltroll import scenario, studies
+
+    base = scenario.load(args.scenario)
+    out = Path(args.out or f"runs/study-{args.name}")
+    if args.name == "table2":
+        res = studies.table2(out, base, jobs=args.jobs, duration_s=args.duration)
+        for f in res.findings:
+            print(f"{f['study']:9s} {f['measure']:15s} {f['claim']}: {'holds' if f['holds'] else 'does NOT hold'} "
+                  f"({f['value_Nm']:.2f} vs {f['other_Nm']:.2f} N m)")
+    else:
+        if len(args.columns) != 1:
+            raise ScenarioError("--columns", "give one number of columns")
+        base = base.replace(quilt={"columns": args.columns[0]})
+        for r in args.rows:  # validate every case before running any
+            for dt in args.dt:
+                base.replace(quilt={"rows": r}, numerics={"timestep_s": dt})
+        res = studies.convergence(out, base, rows=args.rows, timesteps=args.dt, jobs=args.jobs,
+                                  duration_s=args.duration)
+    print(res.table.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
+    print(f"{args.name} study: {len(res.results)} cases in {res.wall_s:.0f} s wall -> {res.report_path}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        return {"run": _cmd_run, "theory": _cmd_theory}[args.command](args)
+        return {"run": _cmd_run, "theory": _cmd_theory, "study": _cmd_study}[args.command](args)
     except ScenarioError as exc:
         print(f"quiltroll: error: {exc}", file=sys.stderr)
         return 2

@@ -45,3 +45,42 @@ def save(fig, path: str | Path) -> Path:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return Path(path)
+
+
+def overlay_figure(channels: dict[str, dict], smoother, title: str = ""):
+    """Several runs' drive torque (``smoother(ch)``) with their theory curves, one colour each."""
+    fig, ax = plt.subplots(figsize=(9, 5))
+    for i, (name, ch) in enumerate(channels.items()):
+        ax.plot(ch["t_s"], smoother(ch), color=f"C{i}", lw=1.2, label=f"{name} simulated")
+        ax.plot(ch["t_s"], ch["theory_torque_Nm"], color=f"C{i}", lw=1.0, ls="--", label=f"{name} theory")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("drive torque [N m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
+    if title:
+        ax.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def convergence_figure(table):
+    """Peak, smoothed peak and mean torque (and mean ratio to theory) against rows, per time step."""
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
+    for i, (dt, grp) in enumerate(table.groupby("dt_ms")):
+        g = grp.sort_values("rows")
+        ax.plot(g["rows"], g["peak_Nm"], "o-", color=f"C{i}", label=f"peak, dt {dt:g} ms")
+        ax.plot(g["rows"], g["smoothed_peak_Nm"], "s--", color=f"C{i}", label=f"smoothed peak, dt {dt:g} ms")
+        ax.plot(g["rows"], g["mean_Nm"], "^:", color=f"C{i}", label=f"mean, dt {dt:g} ms")
+        ax2.plot(g["rows"], g["mean_ratio"], "o-", color=f"C{i}", label=f"dt {dt:g} ms")
+    ax.plot(table["rows"], table["theory_peak_Nm"], "k-", lw=0.8, label="theory peak")
+    ax2.axhline(1.0, color="k", lw=0.8)
+    for a in (ax, ax2):
+        a.set_xscale("log")
+        a.set_xlabel("rows of fragments per column")
+        a.grid(alpha=0.3)
+    ax.set_ylabel("torque [N m]")
+    ax2.set_ylabel("mean torque / mean theory [-]")
+    ax.legend(fontsize=7)
+    ax2.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

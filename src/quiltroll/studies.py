@@ -1,0 +1,245 @@
+"""Studies: many scenarios in a process pool, the paper's Table 2, and discretisation convergence.
+
+Each study writes every case's full outputs (``CASE/timeseries.csv``, ``summary.json``,
+``scenario.toml``, ``torque.png``), its figures, a CSV table and ``report.md``.
+"""
+
+from __future__ import annotations
+
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from quiltroll import plots, report, theory
+from quiltroll.presets.table2 import STUDIES, TABLE2
+from quiltroll.result import Result
+from quiltroll.scenario import Scenario
+
+SMOOTH_S = 2.0
+"""Window [s] of the centred moving mean used for the 'smoothed peak' (removes fragment ripple)."""
+
+PAPER_PEAK_SLOPE_DEG = (25.0, 30.0)
+PAPER_PEAK_T_S = 15.0
+"""The paper's statement on the maximum load: 'emerging at 15 s with a slope of 25 deg to 30 deg'."""
+
+
+def _simulate(args: tuple[Scenario, float | None]) -> Result:
+    from quiltroll import engine
+
+    sc, duration = args
+    return engine.simulate(sc, duration_s=duration)
+
+
+def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | None = None) -> dict[str, Result]:
+    """Simulate each named scenario; identical scenarios run once.
+
+    ``jobs > 1`` runs them in a process pool of that many workers (the platform's default start
+    method); results
+    are identical to a serial run (MuJoCo is deterministic).
+    """
+    unique: dict[str, Scenario] = {}
+    key_of: dict[str, str] = {}
+    for name, sc in scenarios.items():
+        key = sc.dumps()
+        key_of[name] = key
+        unique.setdefault(key, sc)
+    keys = list(unique)
+    work = [(unique[k], duration_s) for k in keys]
+    if jobs <= 1 or len(work) == 1:
+        results = [_simulate(w) for w in work]
+    else:
+        with ProcessPoolExecutor(max_workers=min(jobs, len(work))) as ex:
+            results = list(ex.map(_simulate, work))
+    by_key = dict(zip(keys, results))
+    return {name: by_key[key_of[name]] for name in scenarios}
+
+
+def smoothed(ch: dict, window_s: float = SMOOTH_S) -> np.ndarray:
+    """Centred moving mean of ``torque_Nm`` over ``window_s`` [s]."""
+    t, tq = ch["t_s"], ch["torque_Nm"]
+    if len(t) < 2:
+        return tq.copy()
+    n = max(1, int(round(window_s / (t[1] - t[0]))))
+    return pd.Series(tq).rolling(n, center=True, min_periods=1).mean().to_numpy()
+
+
+def case_row(name: str, res: Result, start_s: float = 3.0) -> dict:
+    """Peak, timing and deviation figures of one case (keys carry units).
+
+    Mean ratio and ripple skip the start-up (``start_s``, at most a third of the run).
+    """
+    ch, s = res.channels, res.summary
+    start_s = min(start_s, s["sim_s"] / 3.0)
+    sm = smoothed(ch)
+    i = int(np.argmax(sm)) if len(sm) else 0
+    on = ch["t_s"] > start_s
+    ratio = (float(ch["torque_Nm"][on].mean() / ch["theory_torque_Nm"][on].mean())
+             if on.any() and ch["theory_torque_Nm"][on].mean() > 0 else None)
+    return {
+        "case": name,
+        "peak_Nm": s["max_torque_Nm"],
+        "t_peak_s": s["t_at_max_s"],
+        "slope_peak_deg": s["slope_at_max_deg"],
+        "smoothed_peak_Nm": float(sm[i]) if len(sm) else None,
+        "t_smoothed_peak_s": float(ch["t_s"][i]) if len(sm) else None,
+        "slope_smoothed_peak_deg": float(ch["slope_deg"][i]) if len(sm) else None,
+        "theory_peak_Nm": s["max_theory_torque_Nm"],
+        "mean_Nm": s["mean_torque_Nm"],
+        "mean_ratio": ratio,
+        "mean_abs_dev_Nm": s["mean_abs_dev_from_theory_Nm"],
+        "max_abs_dev_Nm": s["max_abs_dev_from_theory_Nm"],
+        "ripple_std_Nm": float(np.std((ch["torque_Nm"] - ch["theory_torque_Nm"])[on])) if on.any() else None,
+        "rollup_s": s["sim_s"],
+        "stop": s["stop_reason"],
+        "wall_s": s["wall_s"],
+    }
+
+
+def _save_case(out: Path, name: str, sc: Scenario, res: Result) -> Path:
+    d = res.save(out / name)
+    plots.save(plots.torque_figure(res.channels, title=name, theory=theory.theory_curve(sc)), d / "torque.png")
+    return d
+
+
+@dataclass
+class StudyResult:
+    """A finished study: per-case results, the summary table, findings, the report's path."""
+
+    results: dict[str, Result]
+    table: pd.DataFrame
+    findings: list[dict]
+    report_path: Path
+    wall_s: float
+
+
+def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float | None = None) -> StudyResult:
+    """The paper's Table 2: four working conditions (overlays on ``base``), Fig. 9, findings, report."""
+    wall0 = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    scenarios = {name: base.replace(**overlay) for name, overlay in TABLE2.items()}
+    results = run_many(scenarios, jobs=jobs, duration_s=duration_s)
+    rows = []
+    for name, res in results.items():
+        _save_case(out, name, scenarios[name], res)
+        plots.save(plots.torque_figure(res.channels, title=f"Fig. 9 — {name}",
+                                       theory=theory.theory_curve(scenarios[name])), out / f"fig9_{name}.png")
+        q = scenarios[name].quilt
+        rows.append({"thickness_cm": q.thickness_m * 100, "length_cm": q.length_m * 100, **case_row(name, res)})
+    table = pd.DataFrame(rows)
+    table.to_csv(out / "table2.csv", index=False, float_format="%.4g")
+    plots.save(plots.overlay_figure({n: r.channels for n, r in results.items()}, smoothed,
+                                    title="Fig. 9 — load curves of Table 2 (smoothed over 2 s) and theory"),
+               out / "fig9_overlay.png")
+    findings = _table2_findings(table)
+    wall = time.perf_counter() - wall0
+    path = _table2_report(out, base, scenarios, results, table, findings, jobs, wall)
+    return StudyResult(results=results, table=table, findings=findings, report_path=path, wall_s=wall)
+
+
+def _table2_findings(table: pd.DataFrame) -> list[dict]:
+    t = table.set_index("case")
+    out = []
+    for study, (ref, varied) in STUDIES.items():
+        greater = varied if study == "thickness" else ref
+        smaller = ref if study == "thickness" else varied
+        what = "thicker (2.0 cm)" if study == "thickness" else "longer (300 cm)"
+        for col, label in (("peak_Nm", "simulated peak"), ("smoothed_peak_Nm", "smoothed peak"),
+                           ("theory_peak_Nm", "theory peak")):
+            a, b = t.loc[greater, col], t.loc[smaller, col]
+            out.append({"study": study, "claim": f"{what} quilt gives the greater maximum load", "measure": label,
+                        "greater_case": greater, "value_Nm": a, "other_Nm": b, "holds": bool(a > b)})
+    return out
+
+
+def _table2_report(out, base, scenarios, results, table, findings, jobs, wall) -> Path:
+    cols = [("case", "case", ""), ("thickness_cm", "thickness [cm]", ".1f"), ("length_cm", "length [cm]", ".0f"),
+            ("peak_Nm", "peak [N m]", ".2f"), ("t_peak_s", "t at peak [s]", ".1f"),
+            ("slope_peak_deg", "slope at peak [deg]", ".1f"), ("smoothed_peak_Nm", "smoothed peak [N m]", ".2f"),
+            ("t_smoothed_peak_s", "t [s]", ".1f"), ("slope_smoothed_peak_deg", "slope [deg]", ".1f"),
+            ("theory_peak_Nm", "theory peak [N m]", ".2f"), ("mean_abs_dev_Nm", "mean abs dev [N m]", ".2f"),
+            ("max_abs_dev_Nm", "max abs dev [N m]", ".2f"), ("mean_ratio", "mean sim/theory", ".3f"),
+            ("rollup_s", "roll-up [s]", ".1f"), ("wall_s", "wall [s]", ".0f")]
+    fcols = [("study", "study", ""), ("claim", "paper's claim", ""), ("measure", "measure", ""),
+             ("value_Nm", "greater case [N m]", ".2f"), ("other_Nm", "other [N m]", ".2f"), ("holds", "holds", "")]
+    rows = table.to_dict("records")
+    slopes = [r["slope_smoothed_peak_deg"] for r in rows]
+    times = [r["t_smoothed_peak_s"] for r in rows]
+    lo, hi = PAPER_PEAK_SLOPE_DEG
+    where = (f"The paper puts the maximum load 'on the top of the greenhouse', at {PAPER_PEAK_T_S:.0f} s and a "
+             f"slope of {lo:.0f}-{hi:.0f} deg. Here the smoothed peak lies at slopes "
+             f"{min(slopes):.1f}-{max(slopes):.1f} deg and times {min(times):.1f}-{max(times):.1f} s. "
+             "At 16.8 deg/s the shaft has turned 0.7 revolutions after 15 s, so the roll is still at the foot of "
+             "the roof (or on the apron): a peak at 15 s cannot lie at 25-30 deg, high on the roof; the paper's "
+             "time axis and its drive speed are inconsistent (docs/paper.md, item 7). Where the slope at the peak "
+             "differs from 25-30 deg, the reason is the balance in Eq. 13 of a growing roll weight and radius "
+             "against a falling slope on our assumed arc roof, and the polygon bumps of the coarse grid.")
+    differs = ("Where our result differs from the paper's: the simulated load lies above the quasi-static theory "
+               "(mean sim/theory in the table), and the raw peak is set by once-per-turn bumps (the roll climbing "
+               "the step at the quilt's start) and, at the paper's 35 rows, by the polygon of coarse fragments; "
+               "the paper's 2 N m agreement with theory holds only for the mean at fine discretisation "
+               "(see the convergence study and README).")
+    figs = "\n\n".join(f"![{n}](fig9_{n}.png)" for n in results)
+    sections = [
+        ("Summary", f"Four working conditions of Table 2 on the base scenario (resolved below), {jobs} worker(s), "
+                    f"wall time {wall:.0f} s. Cases 1 and 3 are the same condition and ran once.\n\n"
+                    + report.md_table(rows, cols)
+                    + f"\n\nSmoothed peak: centred {SMOOTH_S:.0f} s moving mean of the drive torque."),
+        ("The paper's findings", report.md_table(findings, fcols) + "\n\n" + where + "\n\n" + differs),
+        ("Load curves (Fig. 9)", "![overlay](fig9_overlay.png)\n\n" + figs),
+        ("Scenarios", "\n".join(report.scenario_block(n, results[n].scenario_toml) for n in results)),
+        ("Software", report.versions()),
+    ]
+    return report.write(out / "report.md", "Table 2 study: load curves of the rolling machine", sections)
+
+
+def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35, 70, 140),
+                timesteps: tuple[float | str, ...] = ("auto", 0.001), jobs: int = 1,
+                duration_s: float | None = None) -> StudyResult:
+    """The base scenario at each rows x time step; figures of how peak and mean torque converge."""
+    wall0 = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    scenarios = {f"rows{r:03d}_dt{'auto' if dt == 'auto' else f'{float(dt) * 1e3:g}ms'}":
+                 base.replace(quilt={"rows": r}, numerics={"timestep_s": dt})
+                 for r in rows for dt in timesteps}
+    results = run_many(scenarios, jobs=jobs, duration_s=duration_s)
+    table_rows = []
+    for name, res in results.items():
+        _save_case(out, name, scenarios[name], res)
+        table_rows.append({"rows": scenarios[name].quilt.rows, "dt_ms": res.summary["dt_s"] * 1e3,
+                           "fragment_cm": scenarios[name].quilt.row_length_m * 100, **case_row(name, res)})
+    table = pd.DataFrame(table_rows).sort_values(["rows", "dt_ms"], ascending=[True, False])
+    ref = table.sort_values(["rows", "dt_ms"], ascending=[False, True]).iloc[0]
+    for col in ("peak_Nm", "smoothed_peak_Nm", "mean_Nm"):
+        table[f"{col}_vs_finest"] = table[col] / ref[col] - 1.0
+    table.to_csv(out / "convergence.csv", index=False, float_format="%.4g")
+    plots.save(plots.convergence_figure(table), out / "convergence.png")
+    plots.save(plots.overlay_figure({n: results[n].channels for n in table["case"]}, smoothed,
+                                    title="Drive torque by discretisation (smoothed over 2 s)"), out / "curves.png")
+    wall = time.perf_counter() - wall0
+    cols = [("case", "case", ""), ("rows", "rows", "d"), ("fragment_cm", "fragment [cm]", ".2f"),
+            ("dt_ms", "dt [ms]", ".2f"), ("peak_Nm", "peak [N m]", ".2f"), ("smoothed_peak_Nm", "smoothed peak", ".2f"),
+            ("mean_Nm", "mean [N m]", ".3f"), ("mean_ratio", "mean sim/theory", ".3f"),
+            ("mean_abs_dev_Nm", "mean abs dev [N m]", ".2f"), ("ripple_std_Nm", "ripple std [N m]", ".2f"),
+            ("peak_Nm_vs_finest", "peak vs finest", "+.1%"), ("mean_Nm_vs_finest", "mean vs finest", "+.1%"),
+            ("rollup_s", "roll-up [s]", ".1f"), ("wall_s", "wall [s]", ".0f")]
+    coarse = table[table["rows"] == min(rows)]
+    advice = (f"Finest case: {ref['case']}. The paper's 350 fragments ({min(rows)} rows here if the base is the "
+              f"default) are {coarse['mean_Nm_vs_finest'].iloc[0]:+.1%} off in mean torque and "
+              f"{coarse['peak_Nm_vs_finest'].iloc[0]:+.1%} in raw peak against the finest case. "
+              "Choose the discretisation where the next refinement changes the mean by less than your tolerance; "
+              "the time-step rows show whether 2 ms (auto) is converged for each.")
+    sections = [
+        ("Summary", f"Base scenario resolved below; {len(results)} runs on {jobs} worker(s), wall {wall:.0f} s.\n\n"
+                    + report.md_table(table.to_dict("records"), cols) + "\n\n" + advice),
+        ("Figures", "![convergence](convergence.png)\n\n![curves](curves.png)"),
+        ("Scenarios", "\n".join(report.scenario_block(n, results[n].scenario_toml) for n in table["case"])),
+        ("Software", report.versions()),
+    ]
+    path = report.write(out / "report.md", "Convergence study: fragments and time step", sections)
+    return StudyResult(results=results, table=table, findings=[], report_path=path, wall_s=wall)
