@@ -74,7 +74,98 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--dt", type=_dt_list, default=("auto", 0.001), help="convergence: time steps [s] (auto,0.001)")
     st.add_argument("--columns", type=_int_list, default=(1,),
                     help="convergence: columns (default 1: one column of full width, exact for a symmetric quilt)")
+    va = sub.add_parser("validate", help="compare measured motor currents with a simulation")
+    va.add_argument("measured", help="CSV: t_s (or t_ms), optional test, currents NAME_A or NAME_mA")
+    src = va.add_mutually_exclusive_group()
+    src.add_argument("--scenario", help="scenario TOML to simulate (default: the paper's setup)")
+    src.add_argument("--run", help="directory of an earlier 'quiltroll run' to compare with instead")
+    cal = va.add_mutually_exclusive_group(required=True)
+    cal.add_argument("--torque-constant", type=_positive, metavar="NM_PER_A",
+                     help="K = C_T Phi cos(phi) per motor [N m/A]")
+    cal.add_argument("--calibrate", type=_calibration, metavar="I0_A,T_NM,I_A",
+                     help="no-load current, known torque per motor and its current")
+    va.add_argument("--no-load-current", type=float, default=0.0, metavar="A",
+                    help="with --torque-constant: no-load current I0 [A] (default 0)")
+    va.add_argument("--max-shift", type=_positive, default=10.0, help="largest time shift searched [s] (default 10)")
+    va.add_argument("--out", default="runs/validate", help="output directory (default: runs/validate)")
     return p
+
+
+def _calibration(text: str) -> tuple[float, float, float]:
+    try:
+        vals = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        vals = ()
+    if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
+        raise argparse.ArgumentTypeError(f"must be three numbers I0_A,T_NM,I_A; got {text!r}")
+    return vals
+
+
+def _cmd_validate(args) -> int:
+    import json
+
+    import numpy as np
+    import pandas as pd
+
+    from quiltroll import engine, plots, report, scenario, theory, validation
+
+    measured = validation.read_measured(args.measured)
+    if args.calibrate:
+        constants = validation.calibrate(*args.calibrate)
+    else:
+        constants = validation.MotorConstants(args.torque_constant, args.no_load_current)
+    if args.run:
+        run_dir = Path(args.run)
+        for f in ("timeseries.csv", "scenario.toml"):
+            if not (run_dir / f).exists():
+                raise ScenarioError("--run", f"{run_dir} has no {f} (give the --out directory of 'quiltroll run')")
+        sim = pd.read_csv(run_dir / "timeseries.csv")
+        sc = scenario.load(run_dir / "scenario.toml")
+    else:
+        sc = scenario.load(args.scenario)
+        res = engine.simulate(sc)
+        sim = res.to_pandas()
+    v = validation.validate(measured, constants, sim, sc, max_shift_s=args.max_shift)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    common = sim["t_s"].between(v.t_s[0], v.t_s[-1]).to_numpy()
+    fitted_sc = sc.replace(theory={"rolling_resistance_k": max(v.fitted_k, 0.0)})
+    q, sh = fitted_sc.quilt, fitted_sc.shaft
+    fitted = theory.drive_torque_Nm(np.maximum(sim["rolled_length_m"].to_numpy()[common], 0.0),
+                                    np.radians(sim["slope_deg"].to_numpy()[common]), width_m=q.width_m,
+                                    areal_density_kg_m2=q.areal_density_kg_m2, shaft_mass_kg=sh.mass_kg,
+                                    shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m, k=v.fitted_k)
+    plots.save(plots.validation_figure(v, fitted, title=f"validation: {Path(args.measured).name}"),
+               out / "validation.png")
+    table = pd.DataFrame({"t_s": v.t_s, "simulated_Nm": v.simulated_Nm, "measured_mean_Nm": v.mean_Nm,
+                          "measured_std_Nm": v.std_Nm, "theory_fitted_k_Nm": fitted,
+                          **{f"test_{k}_Nm": val for k, val in v.tests_Nm.items()}})
+    table.to_csv(out / "aligned.csv", index=False, float_format="%.6g")
+    summary = {"measured": args.measured, "motor_constant_Nm_A": constants.k_Nm_A,
+               "no_load_current_A": constants.i0_A, "fitted_k": v.fitted_k, "mean": v.mean_metrics,
+               "tests": v.per_test}
+    (out / "validation.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "scenario.toml").write_text(sc.dumps())
+    cols = [("test", "test", ""), ("shift_s", "time shift [s]", ".2f"), ("max_abs_err_Nm", "max abs err [N m]", ".2f"),
+            ("mean_abs_err_Nm", "mean abs err [N m]", ".2f"), ("rms_Nm", "RMS [N m]", ".2f"),
+            ("bias_Nm", "bias [N m]", "+.2f"), ("gain", "gain", ".3f"), ("offset_Nm", "offset [N m]", "+.2f"),
+            ("within_2Nm", "within 2 N m", ".1%"), ("criterion_2Nm", "all within 2 N m", "")]
+    rows = [{"test": k, **m} for k, m in v.per_test.items()] + [{"test": "mean", **v.mean_metrics}]
+    report.write(out / "report.md", f"Validation: {Path(args.measured).name}", [
+        ("Summary", f"Measured file `{args.measured}`, {len(v.per_test)} test(s), motors "
+                    f"{', '.join(measured.motors)}; torque per motor T = K (I - I0) with K = {constants.k_Nm_A:.4g} "
+                    f"N m/A, I0 = {constants.i0_A:.4g} A ({'calibrated' if args.calibrate else 'given'}). "
+                    f"Compared over {v.t_s[0]:.1f}-{v.t_s[-1]:.1f} s of the simulation clock. Fitted "
+                    f"rolling-resistance ratio of Eq. 13: k = {v.fitted_k:.4f}.\n\n" + report.md_table(rows, cols)),
+        ("Figure", "![validation](validation.png)"),
+        ("Scenario", report.scenario_block("simulated", sc.dumps())),
+        ("Software", report.versions()),
+    ])
+    m = v.mean_metrics
+    print(f"mean of {len(v.per_test)} test(s) vs simulation: max |err| {m['max_abs_err_Nm']:.2f} N m, "
+          f"mean |err| {m['mean_abs_err_Nm']:.2f}, RMS {m['rms_Nm']:.2f}, within 2 N m {m['within_2Nm']:.0%}; "
+          f"fitted k = {v.fitted_k:.4f} -> {out}")
+    return 0
 
 
 def _cmd_theory(args) -> int:
@@ -161,7 +252,8 @@ def _cmd_study(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        return {"run": _cmd_run, "theory": _cmd_theory, "study": _cmd_study}[args.command](args)
+        return {"run": _cmd_run, "theory": _cmd_theory, "study": _cmd_study,
+                "validate": _cmd_validate}[args.command](args)
     except ScenarioError as exc:
         print(f"quiltroll: error: {exc}", file=sys.stderr)
         return 2

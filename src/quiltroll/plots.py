@@ -84,3 +84,30 @@ def convergence_figure(table):
     ax2.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def validation_figure(v, theory_fitted_Nm=None, title: str = ""):
+    """Measured tests (aligned), their mean +- 1 std band, the simulation and the fitted theory."""
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, height_ratios=[2, 1])
+    for i, (tid, tq) in enumerate(v.tests_Nm.items()):
+        ax.plot(v.t_s, tq, lw=0.6, alpha=0.5, color="0.5", label="measured tests" if i == 0 else None)
+    ax.fill_between(v.t_s, v.mean_Nm - v.std_Nm, v.mean_Nm + v.std_Nm, color="C1", alpha=0.3,
+                    label="measured mean +- 1 std")
+    ax.plot(v.t_s, v.mean_Nm, color="C1", lw=1.4, label="measured mean")
+    ax.plot(v.t_s, v.simulated_Nm, color="C0", lw=1.0, label="simulated")
+    if theory_fitted_Nm is not None:
+        ax.plot(v.t_s, theory_fitted_Nm, color="C3", lw=1.4, ls="--", label=f"theory, fitted k = {v.fitted_k:.3f}")
+    ax.set_ylabel("drive torque [N m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+    err = v.mean_Nm - v.simulated_Nm
+    ax2.plot(v.t_s, err, color="C2", lw=0.9, label="measured mean - simulated")
+    ax2.axhspan(-2.0, 2.0, color="C2", alpha=0.1, label="paper's +-2 N m")
+    ax2.set_ylabel("error [N m]")
+    ax2.set_xlabel("time [s] (simulation clock)")
+    ax2.grid(alpha=0.3)
+    ax2.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,61 @@
+"""Studies: Table 2 presets, serial vs parallel identity, the table2 and convergence studies."""
+
+import numpy as np
+import pytest
+
+from quiltroll import presets, studies
+from quiltroll.presets.table2 import STUDIES, TABLE2
+
+
+def test_table2_presets_equal_the_paper():
+    # Table 2: thickness/cm, length/cm
+    expected = [(1.5, 300), (2.0, 300), (1.5, 300), (1.5, 200)]
+    base = presets.default()
+    got = []
+    for overlay in TABLE2.values():
+        q = base.replace(**overlay).quilt
+        got.append((round(q.thickness_m * 100, 6), round(q.length_m * 100, 6)))
+    assert got == expected
+    assert STUDIES["thickness"] == ("case1_t1.5cm_L300cm", "case2_t2.0cm_L300cm")
+    assert STUDIES["length"] == ("case3_t1.5cm_L300cm", "case4_t1.5cm_L200cm")
+
+
+def _tiny(**quilt):
+    return presets.default().replace(quilt={"columns": 1, **quilt})
+
+
+def test_runner_serial_equals_parallel():
+    scs = {"a": _tiny(), "b": _tiny(thickness_m=0.02), "c": _tiny(length_m=2.0)}
+    serial = studies.run_many(scs, jobs=1, duration_s=3.0)
+    parallel = studies.run_many(scs, jobs=2, duration_s=3.0)
+    for name in scs:
+        for ch, v in serial[name].channels.items():
+            np.testing.assert_array_equal(v, parallel[name].channels[ch], err_msg=f"{name}:{ch}")
+
+
+def test_runner_runs_identical_scenarios_once():
+    res = studies.run_many({"x": _tiny(), "y": _tiny()}, jobs=1, duration_s=1.0)
+    assert res["x"] is res["y"]
+
+
+def test_table2_study_writes_cases_figures_table_and_report(tmp_path):
+    st = studies.table2(tmp_path, _tiny(), jobs=2, duration_s=4.0)
+    assert list(st.table["case"]) == list(TABLE2)
+    for name in TABLE2:
+        assert (tmp_path / name / "timeseries.csv").exists() and (tmp_path / f"fig9_{name}.png").exists()
+    assert (tmp_path / "fig9_overlay.png").exists() and (tmp_path / "table2.csv").exists()
+    text = st.report_path.read_text()
+    assert "![overlay](fig9_overlay.png)" in text and "mujoco" in text and "[quilt]" in text
+    # six findings: two studies x (raw peak, smoothed peak, theory peak)
+    assert len(st.findings) == 6 and all(isinstance(f["holds"], bool) for f in st.findings)
+    # cases 1 and 3 are the same condition: same numbers
+    t = st.table.set_index("case")
+    assert t.loc["case1_t1.5cm_L300cm", "peak_Nm"] == t.loc["case3_t1.5cm_L300cm", "peak_Nm"]
+
+
+def test_convergence_study_table(tmp_path):
+    st = studies.convergence(tmp_path, _tiny(), rows=(35, 40), timesteps=("auto", 0.001), jobs=2, duration_s=2.0)
+    assert len(st.table) == 4
+    finest = st.table[(st.table["rows"] == 40) & (st.table["dt_ms"] == 1.0)].iloc[0]
+    assert finest["mean_Nm_vs_finest"] == pytest.approx(0.0)
+    assert (tmp_path / "convergence.png").exists() and (tmp_path / "report.md").exists()
