@@ -163,7 +163,7 @@ def _cmd_validate(args) -> int:
     ])
     m = v.mean_metrics
     print(f"mean of {len(v.per_test)} test(s) vs simulation: max |err| {m['max_abs_err_Nm']:.2f} N m, "
-          f"mean |err| {m['mean_abs_err_Nm']:.2f}, RMS {m['rms_Nm']:.2f}, within 2 N m {m['within_2Nm']:.0%}; "
+          f"mean |err| {m['mean_abs_err_Nm']:.2f}, RMS {m['rms_Nm']:.2f}, within 2 N m {m['within_2Nm']:.1%}; "
           f"fitted k = {v.fitted_k:.4f} -> {out}")
     return 0
 

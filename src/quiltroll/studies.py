@@ -88,6 +88,7 @@ def case_row(name: str, res: Result, start_s: float = 3.0) -> dict:
         "t_smoothed_peak_s": float(ch["t_s"][i]) if len(sm) else None,
         "slope_smoothed_peak_deg": float(ch["slope_deg"][i]) if len(sm) else None,
         "theory_peak_Nm": s["max_theory_torque_Nm"],
+        "theory_slope_peak_deg": float(ch["slope_deg"][int(np.argmax(ch["theory_torque_Nm"]))]) if len(sm) else None,
         "mean_Nm": s["mean_torque_Nm"],
         "mean_ratio": ratio,
         "mean_abs_dev_Nm": s["mean_abs_dev_from_theory_Nm"],
@@ -161,7 +162,8 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall) -
             ("peak_Nm", "peak [N m]", ".2f"), ("t_peak_s", "t at peak [s]", ".1f"),
             ("slope_peak_deg", "slope at peak [deg]", ".1f"), ("smoothed_peak_Nm", "smoothed peak [N m]", ".2f"),
             ("t_smoothed_peak_s", "t [s]", ".1f"), ("slope_smoothed_peak_deg", "slope [deg]", ".1f"),
-            ("theory_peak_Nm", "theory peak [N m]", ".2f"), ("mean_abs_dev_Nm", "mean abs dev [N m]", ".2f"),
+            ("theory_peak_Nm", "theory peak [N m]", ".2f"), ("theory_slope_peak_deg", "theory peak slope [deg]", ".1f"),
+            ("mean_abs_dev_Nm", "mean abs dev [N m]", ".2f"),
             ("max_abs_dev_Nm", "max abs dev [N m]", ".2f"), ("mean_ratio", "mean sim/theory", ".3f"),
             ("rollup_s", "roll-up [s]", ".1f"), ("wall_s", "wall [s]", ".0f")]
     fcols = [("study", "study", ""), ("claim", "paper's claim", ""), ("measure", "measure", ""),
