@@ -19,7 +19,7 @@ import numpy as np
 from quiltroll import theory
 from quiltroll.drive import RAMP_S, reference_angle_rad
 from quiltroll.model import Built, build
-from quiltroll.result import CHANNEL_UNITS, Result, summarize
+from quiltroll.result import CHANNEL_UNITS, DOUBLE_CHANNEL_UNITS, Result, summarize
 from quiltroll.scenario import AUTO, Scenario
 
 
@@ -52,25 +52,65 @@ class EnergyLedger:
         return self.motor_J - gained - lost
 
 
+IN_STEP_DEG = 0.5
+"""Slope deviation [deg] under which the two shaft ends count as back in step."""
+
+RELEASED_M = 0.05
+"""A release stops when less than this much quilt [m] is left on the roll."""
+
+
 def auto_duration_s(sc: Scenario) -> float:
-    """1.5x the theory's time to wind all but ``stop_margin_m`` of the quilt (Eq. 11) [s]."""
+    """1.5x the theory's time to wind all but ``stop_margin_m`` of the quilt (Eq. 11) [s];
+    twice that for a release (wind, then unwind)."""
     q = sc.quilt
     angle = theory.spiral_angle_rad(q.length_m - sc.numerics.stop_margin_m, sc.shaft.radius_m, q.thickness_m)
-    return 1.5 * (float(angle) / math.radians(sc.drive.speed_deg_s) + RAMP_S)
+    one_way = 1.5 * (float(angle) / math.radians(sc.drive.speed_deg_s) + RAMP_S)
+    return 2.0 * one_way if sc.drive.direction == "release" else one_way
+
+
+class _SpeedProgramme:
+    """Winding-positive speed set-point [rad/s] and its integral: ramp up; for a release, on
+    :meth:`reverse` ramp over ``2 RAMP_S`` to the reverse speed."""
+
+    def __init__(self, speed_rad_s: float):
+        self.speed = speed_rad_s
+        self.t_rev: float | None = None
+        self.angle_rev = 0.0
+
+    def reverse(self, t_s: float) -> None:
+        self.t_rev = t_s
+        self.angle_rev = reference_angle_rad(t_s, self.speed)
+
+    def omega(self, t_s: float) -> float:
+        if self.t_rev is None:
+            return self.speed * min(t_s / RAMP_S, 1.0)
+        return self.speed * max(1.0 - (t_s - self.t_rev) / RAMP_S, -1.0)
+
+    def angle(self, t_s: float) -> float:
+        if self.t_rev is None:
+            return reference_angle_rad(t_s, self.speed)
+        tau = t_s - self.t_rev
+        ramp = 2.0 * RAMP_S
+        if tau < ramp:
+            return self.angle_rev + self.speed * (tau - 0.5 * tau * tau / RAMP_S)
+        return self.angle_rev + self.speed * (ramp - 0.5 * ramp * ramp / RAMP_S) - self.speed * (tau - ramp)
 
 
 def simulate(sc: Scenario, *, duration_s: float | None = None,
              progress: Callable[[float, float], None] | None = None,
              energy: bool = False, keep_states: bool = False, built: Built | None = None) -> Result:
-    """Run the roll-up of scenario ``sc`` and return its :class:`Result`.
+    """Run the roll-up (or roll-up and release) of scenario ``sc`` and return its :class:`Result`.
 
     ``duration_s`` overrides ``numerics.duration_s``; ``progress(t_s, duration_s)`` is called
     about every simulated half second; ``energy`` fills ``summary["energy"]`` with the energy
     ledger; ``keep_states`` stores ``qpos`` at each record in ``result.states``.
-    A run stops when the quilt is wound (``stop_reason = "wound"``), at the duration
-    (``"duration"``), or on divergence (``"diverged: ..."``, ``stable = false``), keeping what was
-    recorded up to then.
+    A run stops when the quilt is wound (``stop_reason = "wound"``; with ``direction =
+    "release"`` the drive then reverses and the run stops when it is unwound, ``"released"``),
+    at the duration (``"duration"``), or on divergence (``"diverged: ..."``, ``stable = false``),
+    keeping what was recorded up to then.
     """
+    from quiltroll.machine import SyncController, TubeSection
+
     wall0 = time.perf_counter()
     b = built or build(sc, energy=energy)
     m = b.model
@@ -79,19 +119,32 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     dt = m.opt.timestep
     if duration_s is None:
         duration_s = auto_duration_s(sc) if sc.numerics.duration_s == AUTO else float(sc.numerics.duration_s)
-    speed = math.radians(sc.drive.speed_deg_s)
+    double = sc.machine.layout == "double"
+    prog = _SpeedProgramme(math.radians(sc.drive.speed_deg_s))
     n_steps = int(round(duration_s / dt))
     n_rec = max(1, int(round(sc.numerics.record_interval_s / dt)))
-    iy, iz, ia = b.shaft_qpos
-    dof = b.shaft_dof
+    n_ctl = max(1, int(round(sc.control.period_s / dt)))
     wound_at = q.length_m - sc.numerics.stop_margin_m
     theory_kw = dict(width_m=q.width_m, areal_density_kg_m2=q.areal_density_kg_m2, shaft_mass_kg=sh.mass_kg,
                      shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m, k=sc.theory.rolling_resistance_k)
     bush = b.bushings
     implicit = sc.numerics.bushing_integration == "implicit"
     xfrc = d.xfrc_applied
+    sides = list(b.drives)
+    acts = np.array([b.drives[k][0] for k in sides])
+    signs = np.array([b.drives[k][2] for k in sides])
+    mismatch = np.array([1 + 0.5 * sc.drive.speed_mismatch, 1 - 0.5 * sc.drive.speed_mismatch]) if double else np.ones(1)
+    sync = SyncController(sc.control.kp_per_m, sc.control.ki_per_m_s, sc.control.max_correction)
+    correction = 0.0
+    tube = TubeSection(sh.diameter_m, sh.inner_diameter_m)
+    twist, bend = np.array(b.twist_dofs, dtype=int), np.array(b.bend_dofs, dtype=int).reshape(-1, 2)
+    # internal moments of the compliant shaft = spring + damper torque of its junction joints
+    # (not qfrc_passive, which also carries the frames' gravity compensation)
+    jdofs = np.concatenate([twist, bend.reshape(-1)])
+    j_qadr = m.jnt_qposadr[m.dof_jntid[jdofs]]
+    j_k = m.jnt_stiffness[m.dof_jntid[jdofs]]
+    j_b = m.dof_damping[jdofs]
     damping = m.dof_damping.copy()
-    damping[dof] = 0.0
     badqacc = mujoco.mjtWarning.mjWARN_BADQACC
     ledger = EnergyLedger() if energy else None
     jv = np.zeros(0)
@@ -99,15 +152,35 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         mujoco.mj_forward(m, d)
         ledger.potential0_J, ledger.kinetic0_J = float(d.energy[0]), float(d.energy[1])
 
-    rows: dict[str, list] = {k: [] for k in CHANNEL_UNITS}
+    def end_position(side):
+        """Position (y, z), arc position u [m], slope [rad] and roof distance of a shaft end."""
+        kind, ref = b.ends[side]
+        yz = d.qpos[list(ref)] + b.shaft_center0 if kind == "qpos" else d.site_xpos[ref, 1:].copy()
+        u, _, slope, dist = b.profile.touch(yz)
+        return yz, u, slope, dist
+
+    angle_rad = np.zeros(len(sides))  # winding-positive drive angles, integrated from the speeds
+
+    names = list(CHANNEL_UNITS) + (list(DOUBLE_CHANNEL_UNITS) if double else [])
+    rows: dict[str, list] = {k: [] for k in names}
     states: list[np.ndarray] = []
-    torque_acc = 0.0
+    torque_acc = np.zeros(len(sides))
     work = 0.0
     stop_reason = "duration"
     stable = True
     next_progress = 0.0
+    phase = 0
     for step in range(1, n_steps + 1):
-        d.ctrl[0] = -reference_angle_rad(d.time + dt, speed)
+        t_next = d.time + dt
+        if double:
+            if sc.control.enabled and d.time >= sc.control.start_s and (step - 1) % n_ctl == 0:
+                _, u_l, _, _ = end_position("left")
+                _, u_r, _, _ = end_position("right")
+                correction = sync.update(u_r - u_l, n_ctl * dt)
+            cmd = prog.omega(t_next) * mismatch * np.array([1 - 0.5 * correction, 1 + 0.5 * correction])
+            d.ctrl[acts] = signs * cmd
+        else:
+            d.ctrl[acts[0]] = signs[0] * prog.angle(t_next)
         mujoco.mj_step1(m, d)
         if len(bush):
             fi, ti, fj, tj = bush.wrench(d.xmat, d.xipos, d.cvel, d.subtree_com, dt, implicit)
@@ -118,10 +191,11 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         mujoco.mj_step2(m, d)
         if len(bush):
             xfrc[:] = 0.0
-        tau = -float(d.actuator_force[0])
-        omega = -float(d.qvel[dof])
+        tau = signs * d.actuator_force[acts]
+        omega = signs * d.actuator_velocity[acts]
+        angle_rad += omega * dt
         torque_acc += tau
-        work += tau * omega * dt
+        work += float(tau @ omega) * dt
         if energy:
             if jv.shape[0] != d.nefc:
                 jv = np.zeros(d.nefc)
@@ -138,15 +212,21 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
             break
         ncon = d.ncon
         pen = float(-d.contact.dist[:ncon].min()) if ncon else 0.0
-        center = np.array([d.qpos[iy], d.qpos[iz]]) + b.shaft_center0
+        ends = {k: end_position(k) for k in b.ends}
+        center = np.mean([e[0] for e in ends.values()], axis=0)
         u_c, _, slope, axis_to_roof = b.profile.touch(center)
         # lever radius: shaft axis to the midline of the quilt layer entering the roll
         radius = axis_to_roof - 0.5 * q.thickness_m
         rolled = b.u_end0_m - u_c
-        angle = -float(d.qpos[ia])
+        if double:
+            angle = float(angle_rad.mean())
+        else:
+            angle = -float(d.qpos[m.jnt_qposadr[m.dof_jntid[b.drives["mid"][1]]]])
         rolled_angle = float(theory.rolled_length_m(max(angle, 0.0), sh.radius_m, q.thickness_m))
+        side_tq = torque_acc / n_in
         rows["t_s"].append(d.time)
-        rows["torque_Nm"].append(torque_acc / n_in)
+        rows["phase"].append(phase)
+        rows["torque_Nm"].append(float(side_tq.sum()))
         rows["theory_torque_Nm"].append(float(theory.drive_torque_Nm(max(rolled, 0.0), slope, **theory_kw)))
         rows["theory_torque_angle_Nm"].append(float(theory.drive_torque_Nm(rolled_angle, slope, **theory_kw)))
         rows["rolled_length_m"].append(rolled)
@@ -157,13 +237,34 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         rows["shaft_y_m"].append(float(center[0]))
         rows["shaft_z_m"].append(float(center[1]))
         rows["shaft_angle_deg"].append(math.degrees(angle))
-        rows["shaft_speed_deg_s"].append(math.degrees(-float(d.qvel[dof])))
+        rows["shaft_speed_deg_s"].append(math.degrees(float(np.mean(omega))))
         rows["contacts"].append(ncon)
         rows["max_penetration_m"].append(pen)
         rows["motor_work_J"].append(work)
+        if double:
+            for i, side in enumerate(sides):
+                _, u_s, sl_s, _ = ends[side]
+                rows[f"torque_{side}_Nm"].append(float(side_tq[i]))
+                rows[f"current_{side}_A"].append(sc.motor.no_load_current_A + abs(side_tq[i]) / sc.motor.torque_constant_Nm_A)
+                rows[f"position_{side}_m"].append(b.u_end0_m - u_s)
+                rows[f"slope_{side}_deg"].append(math.degrees(sl_s))
+                rows[f"speed_{side}_deg_s"].append(math.degrees(float(omega[i])))
+            rows["deviation_m"].append(ends["right"][1] - ends["left"][1])
+            rows["deviation_deg"].append(math.degrees(ends["right"][2] - ends["left"][2]))
+            rows["correction"].append(correction)
+            moment = j_k * d.qpos[j_qadr] + j_b * d.qvel[jdofs]
+            m_twist = moment[: len(twist)]
+            m_bend = moment[len(twist):].reshape(-1, 2)
+            torsion = np.concatenate([np.abs(side_tq), np.abs(m_twist)])
+            bending = np.hypot(m_bend[:, 0], m_bend[:, 1])
+            rows["torsion_max_Nm"].append(float(torsion.max()))
+            rows["bending_max_Nm"].append(float(bending.max()) if len(bending) else 0.0)
+            s_end = tube.von_mises_Pa(np.abs(side_tq), 0.0)
+            s_mid = tube.von_mises_Pa(m_twist, bending)
+            rows["stress_max_Pa"].append(float(max(s_end.max(), s_mid.max() if len(s_mid) else 0.0)))
         if keep_states:
             states.append(d.qpos.copy())
-        torque_acc = 0.0
+        torque_acc[:] = 0.0
         if progress is not None and d.time >= next_progress:
             progress(d.time, duration_s)
             next_progress = d.time + 0.5
@@ -171,14 +272,25 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
             stop_reason, stable = (f"diverged: penetration {pen * 1e3:.1f} mm > numerics.max_penetration_m "
                                    f"at t = {d.time:.3f} s"), False
             break
-        if rolled >= wound_at:
-            stop_reason = "wound"
+        if phase == 0 and rolled >= wound_at:
+            if sc.drive.direction == "release":
+                phase = 1
+                prog.reverse(d.time)
+            else:
+                stop_reason = "wound"
+                break
+        elif phase == 1 and rolled <= RELEASED_M:
+            stop_reason = "released"
             break
     if progress is not None:
         progress(min(d.time, duration_s), duration_s)
 
     channels = {k: np.asarray(v, dtype=float) for k, v in rows.items()}
-    summary = summarize(channels)
+    # roll-up statistics after the drive's speed ramp; the start-up transient is reported apart
+    up = (channels["phase"] == 0) & (channels["t_s"] > RAMP_S)
+    summary = summarize({k: v[up] for k, v in channels.items()})
+    start = channels["t_s"] <= RAMP_S
+    summary["startup_max_torque_Nm"] = float(channels["torque_Nm"][start].max()) if start.any() else None
     summary.update({
         "sim_s": float(d.time),
         "wall_s": time.perf_counter() - wall0,
@@ -187,6 +299,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         "steps": int(round(d.time / dt)),
         "stable": stable,
         "stop_reason": stop_reason,
+        "layout": sc.machine.layout,
         "fragments": int(q.rows * q.columns),
         "bushings": len(bush),
         "mean_contacts": float(channels["contacts"].mean()) if len(channels["contacts"]) else 0.0,
@@ -195,6 +308,14 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         "warnings": list(b.warnings),
     })
     summary["wall_s_per_sim_s"] = summary["wall_s"] / summary["sim_s"] if summary["sim_s"] > 0 else None
+    if sc.drive.direction == "release":
+        summary["release"] = summarize_release(channels)
+    if double and len(channels["t_s"]):
+        summary.update(summarize_double(channels, sh.yield_strength_Pa))
+        if summary["min_safety_factor"] < sh.min_safety_factor:
+            summary["warnings"].append(
+                f"shaft safety factor {summary['min_safety_factor']:.2f} at t = {summary['t_at_min_safety_s']:.1f} s "
+                f"is below shaft.min_safety_factor = {sh.min_safety_factor}")
     if energy:
         ledger.bushing_elastic_J = bush.energy_J
         ledger.potential_J, ledger.kinetic_J = float(d.energy[0]), float(d.energy[1])
@@ -203,3 +324,39 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
             "residual_J": ledger.residual_J}
     st = {"qpos": np.array(states)} if keep_states else {}
     return Result(channels=channels, summary=summary, scenario_toml=sc.dumps(), states=st)
+
+
+def summarize_release(ch: dict[str, np.ndarray]) -> dict:
+    """Torque figures of the release phase (drive reversed) [N m]; negative torque brakes."""
+    rel = ch["phase"] == 1
+    if not rel.any():
+        return {"started": False}
+    tq = ch["torque_Nm"][rel]
+    return {"started": True, "t_start_s": float(ch["t_s"][rel][0]), "min_torque_Nm": float(tq.min()),
+            "max_torque_Nm": float(tq.max()), "mean_torque_Nm": float(tq.mean()),
+            "final_rolled_length_m": float(ch["rolled_length_m"][rel][-1])}
+
+
+def summarize_double(ch: dict[str, np.ndarray], yield_Pa: float) -> dict:
+    """Deviation and shaft-strength figures of a double-layout run."""
+    dev = ch["deviation_deg"]
+    i = int(np.argmax(np.abs(dev)))
+    back = np.nonzero(np.abs(dev[i:]) < IN_STEP_DEG)[0]
+    j = int(np.argmax(ch["stress_max_Pa"]))
+    stress = float(ch["stress_max_Pa"][j])
+    return {
+        "max_deviation_deg": float(dev[i]),
+        "t_at_max_deviation_s": float(ch["t_s"][i]),
+        "max_deviation_m": float(ch["deviation_m"][int(np.argmax(np.abs(ch["deviation_m"])))]),
+        "t_back_in_step_s": float(ch["t_s"][i + back[0]]) if len(back) and abs(dev[i]) >= IN_STEP_DEG else None,
+        "final_deviation_deg": float(dev[-1]),
+        "max_torque_left_Nm": float(ch["torque_left_Nm"].max()),
+        "max_torque_right_Nm": float(ch["torque_right_Nm"].max()),
+        "max_current_left_A": float(ch["current_left_A"].max()),
+        "max_current_right_A": float(ch["current_right_A"].max()),
+        "max_torsion_Nm": float(ch["torsion_max_Nm"].max()),
+        "max_bending_Nm": float(ch["bending_max_Nm"].max()),
+        "max_von_mises_Pa": stress,
+        "min_safety_factor": yield_Pa / stress if stress > 0 else float("inf"),
+        "t_at_min_safety_s": float(ch["t_s"][j]),
+    }

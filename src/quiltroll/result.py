@@ -11,6 +11,7 @@ import pandas as pd
 
 CHANNEL_UNITS: dict[str, str] = {
     "t_s": "s",
+    "phase": "-",
     "torque_Nm": "N m",
     "theory_torque_Nm": "N m",
     "theory_torque_angle_Nm": "N m",
@@ -34,7 +35,24 @@ length (the roll's travel along the roof) and the roof slope at the roll's conta
 ``roll_radius_m`` the lever radius of the roll: distance from the shaft axis to the roof minus
 half a thickness, i.e. to the midline of the quilt layer entering the roll, which lies between
 roll and roof (a real roll grows in steps of one thickness per turn; Eq. 12's spiral radius is
-the mean of this step curve); ``theory_radius_m`` Eq. 12 for the simulated rolled length."""
+the mean of this step curve); ``theory_radius_m`` Eq. 12 for the simulated rolled length; ``phase`` 0 while rolling up, 1 after
+the drive reversed (release)."""
+
+DOUBLE_CHANNEL_UNITS: dict[str, str] = {
+    "torque_left_Nm": "N m", "torque_right_Nm": "N m",
+    "current_left_A": "A", "current_right_A": "A",
+    "position_left_m": "m", "position_right_m": "m",
+    "slope_left_deg": "deg", "slope_right_deg": "deg",
+    "speed_left_deg_s": "deg/s", "speed_right_deg_s": "deg/s",
+    "deviation_m": "m", "deviation_deg": "deg", "correction": "-",
+    "torsion_max_Nm": "N m", "bending_max_Nm": "N m", "stress_max_Pa": "Pa",
+}
+"""Extra channels of the double layout: per-side motor torque (winding positive) and current
+(``I0 + |T|/K``), travel of each end up its track from the start, roof slope at each end, motor
+speeds; ``deviation_m`` = left travel - right travel (positive: left leads) and
+``deviation_deg`` = slope at the right end - slope at the left end; ``correction`` the
+synchronisation controller's speed correction (fraction); largest torsion and bending moment
+along the shaft and the largest von Mises stress of the tube."""
 
 
 @dataclass

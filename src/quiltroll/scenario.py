@@ -67,7 +67,9 @@ class Quilt:
     ``youngs_modulus_Pa``, ``poisson_ratio`` for Eq. 2; ``rows`` fragments down the roof per
     column; ``columns`` fragment columns across the width; ``stiffness_model`` see
     :mod:`quiltroll.bushing`; ``bushing_damping_s`` beta in C = beta K [s];
-    ``hinge_damping_Nms`` damping of the revolute joints [N m s/rad].
+    ``hinge_damping_Nms`` damping of the revolute joints [N m s/rad]; ``thickness_gradient`` and
+    ``density_gradient`` [-]: a non-uniform quilt, each varying linearly across the width from
+    ``1 + g/2`` times the nominal value at the left end (-x) to ``1 - g/2`` at the right.
     """
 
     width_m: float = _f(0, 500)
@@ -81,6 +83,8 @@ class Quilt:
     stiffness_model: str = _c("rectangular", "circular", "paper")
     bushing_damping_s: float = _f(0, 1, lo_open=False)
     hinge_damping_Nms: float = _f(0, 100, lo_open=False)
+    thickness_gradient: float = _f(-1, 1, lo_open=True, hi_open=True)
+    density_gradient: float = _f(-1, 1, lo_open=True, hi_open=True)
 
     @property
     def areal_density_kg_m2(self) -> float:
@@ -100,10 +104,20 @@ class Quilt:
 
 @dataclass(frozen=True)
 class Shaft:
-    """Roller shaft: ``mass_kg`` [kg], ``diameter_m`` [m]; its length is the greenhouse length."""
+    """Roller shaft (a tube; its length is the greenhouse length).
+
+    ``mass_kg`` [kg]; ``diameter_m`` outer diameter [m]; ``inner_diameter_m`` [m] (0 = solid);
+    ``youngs_modulus_Pa``, ``shear_modulus_Pa`` [Pa]; ``yield_strength_Pa`` [Pa];
+    ``min_safety_factor`` warn when the von Mises safety factor against yield falls below it.
+    """
 
     mass_kg: float = _f(0, 1e4)
     diameter_m: float = _f(0, 2)
+    inner_diameter_m: float = _f(0, 2, lo_open=False)
+    youngs_modulus_Pa: float = _f(0, 1e13)
+    shear_modulus_Pa: float = _f(0, 1e13)
+    yield_strength_Pa: float = _f(0, 1e11)
+    min_safety_factor: float = _f(0, 1000, lo_open=False)
 
     @property
     def radius_m(self) -> float:
@@ -112,13 +126,71 @@ class Shaft:
 
 @dataclass(frozen=True)
 class Drive:
-    """Shaft drive: ``speed_deg_s`` [deg/s]; ``direction`` "roll_up"; position-servo gains
-    ``servo_kp_Nm_rad`` [N m/rad] and ``servo_kv_Nms_rad`` [N m s/rad] tracking the speed ramp."""
+    """Shaft drive: ``speed_deg_s`` [deg/s]; ``direction`` "roll_up" or "release" (roll up, then
+    reverse and unroll); position-servo gains ``servo_kp_Nm_rad`` [N m/rad] and
+    ``servo_kv_Nms_rad`` [N m s/rad] of the single-drive layout; ``speed_mismatch`` [-] of the
+    double layout: the left motor's command is ``(1 + m/2)`` and the right's ``(1 - m/2)`` times
+    the speed."""
 
     speed_deg_s: float = _f(0, 360, unit="deg/s")
-    direction: str = _c("roll_up")
+    direction: str = _c("roll_up", "release")
     servo_kp_Nm_rad: float = _f(0, 1e7)
     servo_kv_Nms_rad: float = _f(0, 1e6, lo_open=False)
+    speed_mismatch: float = _f(-1, 1, lo_open=True, hi_open=True)
+
+
+@dataclass(frozen=True)
+class Machine:
+    """Machine layout.
+
+    ``layout`` "single": rigid shaft turned by one ideal speed drive (the foundation model);
+    "double": the paper's double-side machine: a motor at each end on a mounting frame guided
+    in its gable plane by the track, a torsionally and flexurally compliant shaft of
+    ``shaft_segments`` segments, couplings free in misalignment. ``frame_mass_kg`` [kg] per
+    frame (its weight is carried by the track wheels).
+    """
+
+    layout: str = _c("single", "double")
+    shaft_segments: int = _i(2, 200)
+    frame_mass_kg: float = _f(0, 1e4)
+
+
+@dataclass(frozen=True)
+class Motor:
+    """AC gear motor of the double layout (each side), linear slip characteristic.
+
+    ``rated_power_W`` [W]; ``efficiency`` [-] (rated output torque = efficiency x power / speed);
+    ``rated_slip`` [-] (speed drop at rated torque); ``breakdown_factor`` [-] (largest torque as a
+    multiple of rated); ``torque_constant_Nm_A`` K = C_T Phi cos(phi) [N m/A] and
+    ``no_load_current_A`` [A] for the current T = K (I - I0); ``rotor_inertia_kgm2`` [kg m^2]
+    and ``gear_ratio`` [-]: the rotor's inertia reflected to the shaft end, J ratio^2.
+    """
+
+    rated_power_W: float = _f(0, 1e6)
+    efficiency: float = _f(0, 1)
+    rated_slip: float = _f(0, 1, hi_open=True)
+    breakdown_factor: float = _f(1, 100, lo_open=False)
+    torque_constant_Nm_A: float = _f(0, 1e6)
+    no_load_current_A: float = _f(0, 1e4, lo_open=False)
+    rotor_inertia_kgm2: float = _f(0, 1e3, lo_open=False)
+    gear_ratio: float = _f(0, 1e6)
+
+
+@dataclass(frozen=True)
+class Control:
+    """Synchronisation of the double layout: PI on the position deviation of the two ends.
+
+    ``enabled``; ``kp_per_m`` [1/m] and ``ki_per_m_s`` [1/(m s)]: speed correction (fraction of the
+    set speed) per metre of deviation along the track; ``max_correction`` [-] limit of the
+    correction; ``period_s`` [s] position-detection period; ``start_s`` [s] when correction starts.
+    """
+
+    enabled: bool = field(metadata={"kind": "bool"})
+    kp_per_m: float = _f(0, 1e4, lo_open=False)
+    ki_per_m_s: float = _f(0, 1e4, lo_open=False)
+    max_correction: float = _f(0, 1, lo_open=False)
+    period_s: float = _f(0, 10)
+    start_s: float = _f(0, 1e5, lo_open=False)
 
 
 @dataclass(frozen=True)
@@ -160,8 +232,8 @@ class Theory:
 
 
 SECTIONS: dict[str, type] = {
-    "greenhouse": Greenhouse, "quilt": Quilt, "shaft": Shaft, "drive": Drive,
-    "contact": Contact, "numerics": Numerics, "theory": Theory,
+    "greenhouse": Greenhouse, "quilt": Quilt, "shaft": Shaft, "drive": Drive, "machine": Machine,
+    "motor": Motor, "control": Control, "contact": Contact, "numerics": Numerics, "theory": Theory,
 }
 
 
@@ -173,6 +245,9 @@ class Scenario:
     quilt: Quilt
     shaft: Shaft
     drive: Drive
+    machine: Machine
+    motor: Motor
+    control: Control
     contact: Contact
     numerics: Numerics
     theory: Theory
@@ -199,6 +274,10 @@ def _check_value(where: str, meta: dict, value: Any) -> Any:
     if kind == "choice":
         if value not in meta["choices"]:
             raise ScenarioError(where, f"must be one of {', '.join(map(repr, meta['choices']))}; got {value!r}")
+        return value
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise ScenarioError(where, f"must be true or false; got {value!r}")
         return value
     if kind == "str":
         if not isinstance(value, str):
@@ -280,6 +359,8 @@ def _check_consistency(sc: Scenario) -> None:
     if q.thickness_m > q.row_length_m:
         raise ScenarioError("quilt.rows", f"must be in [2, {int(q.length_m / q.thickness_m)}] so that fragments are "
                                           f"at least as long as the quilt is thick; got {q.rows}")
+    if sc.shaft.inner_diameter_m >= sc.shaft.diameter_m:
+        raise ScenarioError("shaft.inner_diameter_m", f"must be in [0, {sc.shaft.diameter_m}) (shaft.diameter_m)")
     if sc.numerics.stop_margin_m >= q.length_m:
         raise ScenarioError("numerics.stop_margin_m", f"must be in [0, {q.length_m}) (quilt.length_m)")
 

@@ -46,8 +46,13 @@ class Built:
 
     ``frag_body`` (rows, columns) body ids; ``bushings`` the lateral bushings;
     ``dt_s`` the time step used and ``dt_limits_s`` the stability limit of each element
-    considered; ``shaft_qpos`` indices of (y, z, angle) in ``qpos``; ``shaft_center0`` initial
-    shaft centre ``(y, z)`` [m]; ``u_end0_m`` arc position of the quilt's lower end.
+    considered; ``shaft_center0`` initial shaft centre ``(y, z)`` [m]; ``u_end0_m`` arc position
+    of the quilt's lower end. ``ends`` maps "left"/"right" (single layout: "mid") to where that
+    shaft end's position is read: ``("qpos", (iy, iz))`` offsets from ``shaft_center0`` or
+    ``("site", id)``; ``drives`` maps each side to ``(actuator id, dof of the driven joint or
+    None for a site drive, sign)``, sign converting the actuator force and velocity to
+    winding-positive; ``twist_dofs``, ``bend_dofs`` (pairs y, z) the compliant shaft's junction
+    dofs (double layout).
     """
 
     model: mujoco.MjModel
@@ -57,12 +62,13 @@ class Built:
     bushings: BushingSet
     dt_s: float
     dt_limits_s: dict[str, float]
-    shaft_body: int
-    shaft_qpos: tuple[int, int, int]
-    shaft_dof: int
     shaft_center0: np.ndarray
     u_end0_m: float
     warnings: list[str]
+    ends: dict[str, tuple[str, object]]
+    drives: dict[str, tuple[int, int | None, float]]
+    twist_dofs: list[int]
+    bend_dofs: list[tuple[int, int]]
 
 
 def _walk_chain(profile: RoofProfile, offset_m: float, link_m: float, n_links: int) -> np.ndarray:
@@ -144,15 +150,112 @@ def _add_shaft(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, solref: l
     shaft.add_site(name="shaft_mark", pos=[0, 0, r0], size=[0.004, 0, 0])
 
 
-def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, joints: np.ndarray, solref: list[float]) -> np.ndarray:
+SHAFT_DAMP_S = 4.0e-3
+"""Damping time b/k [s] of the compliant shaft's twist and bend joints: the modes above
+~40 Hz are over-damped (they are not resolved at a 2 ms step), which keeps the explicit joint
+springs stable for any step below 2 b/k = 8 ms. Quasi-static twist and bending are exact."""
+
+
+def _shaft_segments(sc: Scenario) -> tuple[int, float]:
+    n = sc.machine.shaft_segments
+    return n, sc.greenhouse.length_m / n
+
+
+def shaft_joint_stiffness(sc: Scenario) -> tuple[float, float]:
+    """Torsional ``G J / l`` and bending ``E I / l`` stiffness [N m/rad] of one segment junction."""
+    from quiltroll.machine import TubeSection
+
+    sh = sc.shaft
+    sec = TubeSection(sh.diameter_m, sh.inner_diameter_m)
+    _, seg = _shaft_segments(sc)
+    return sh.shear_modulus_Pa * sec.polar_moment_m4 / seg, sh.youngs_modulus_Pa * sec.second_moment_m4 / seg
+
+
+def _add_rotor(body, side: str, pos, sc: Scenario) -> None:
+    """The motor rotor's inertia reflected through the gearbox, J ratio^2, on the shaft end (no joint)."""
+    j = sc.motor.rotor_inertia_kgm2 * sc.motor.gear_ratio**2
+    if j > 0:
+        rotor = body.add_body(name=f"rotor_{side}", pos=pos)
+        rotor.explicitinertial = True
+        rotor.mass = 1e-3
+        rotor.inertia = [j, 0.5 * j, 0.5 * j]  # a thin disk about its axis: the smallest valid transverse inertia
+
+
+def _add_double_machine(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, solref: list[float]) -> None:
+    """Two motors at the shaft's ends and a compliant shaft of segments (``machine.layout = "double"``).
+
+    Tree: ``shaft_s00`` (slides y, z; hinges about x, y, z: the shaft floats, its ends guided in
+    the gable planes) -> ``shaft_sNN`` (``twist_NN``, ``bend_y_NN``, ``bend_z_NN`` with the tube's
+    stiffness). Each motor (``drive_left`` at site ``end_left``, ``drive_right`` at ``end_right``)
+    turns its shaft end about the shaft axis against its mounting frame, which the track keeps
+    upright: the motor's reaction goes to the track, and the frame's weight is carried by the
+    track's wheels, not by the shaft. The rotor's inertia reflected through the gearbox sits on
+    each shaft end (``rotor_left``, ``rotor_right``). Both sides are built alike. The frames and
+    wheels are not bodies (see docs/machine.md).
+    """
+    sh = sc.shaft
+    n, seg = _shaft_segments(sc)
+    half = 0.5 * sc.greenhouse.length_m
+    k_t, k_b = shaft_joint_stiffness(sc)
+    hinge, slide = mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE
+    quat_x = [math.sqrt(0.5), 0, math.sqrt(0.5), 0]
+    parent = spec.worldbody
+    for i in range(n):
+        pos = [-half, center0[0], center0[1]] if i == 0 else [seg, 0, 0]
+        body = parent.add_body(name=f"shaft_s{i:02d}", pos=pos)
+        if i == 0:
+            body.add_joint(name="shaft_y", type=slide, axis=[0, 1, 0])
+            body.add_joint(name="shaft_z", type=slide, axis=[0, 0, 1])
+            body.add_joint(name="shaft_rot", type=hinge, axis=[1, 0, 0])
+            body.add_joint(name="shaft_pitch", type=hinge, axis=[0, 1, 0])
+            body.add_joint(name="shaft_yaw", type=hinge, axis=[0, 0, 1])
+            body.add_site(name="end_left", pos=[0, 0, 0], size=[0.005, 0, 0])
+            _add_rotor(body, "left", [0, 0, 0], sc)
+        else:
+            body.add_joint(name=f"twist_{i:02d}", type=hinge, axis=[1, 0, 0], stiffness=k_t, damping=k_t * SHAFT_DAMP_S)
+            body.add_joint(name=f"bend_y_{i:02d}", type=hinge, axis=[0, 1, 0], stiffness=k_b, damping=k_b * SHAFT_DAMP_S)
+            body.add_joint(name=f"bend_z_{i:02d}", type=hinge, axis=[0, 0, 1], stiffness=k_b, damping=k_b * SHAFT_DAMP_S)
+        if i == n - 1:
+            body.add_site(name="end_right", pos=[seg, 0, 0], size=[0.005, 0, 0])
+            _add_rotor(body, "right", [seg, 0, 0], sc)
+        body.add_geom(name=f"shaft_geom_{i:02d}", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                      size=[sh.radius_m, 0.5 * seg, 0], pos=[0.5 * seg, 0, 0], quat=quat_x, mass=sh.mass_kg / n,
+                      contype=_SHAFT, conaffinity=_WORLD | _EVEN | _ODD, priority=1,
+                      friction=[sc.contact.friction_shaft, 0.005, 0.0001], solref=solref,
+                      rgba=[0.6, 0.6, 0.65, 1] if i % 2 else [0.5, 0.5, 0.55, 1])
+        parent = body
+    from quiltroll.machine import GearMotor
+
+    motor = GearMotor.from_rating(sc.motor.rated_power_W, sc.motor.efficiency, math.radians(sc.drive.speed_deg_s),
+                                  sc.motor.rated_slip, sc.motor.breakdown_factor)
+    for side in ("left", "right"):
+        # torque about -x (the winding sense), so that force, velocity and command are winding-positive
+        act = spec.add_actuator(name=f"drive_{side}", target=f"end_{side}", trntype=mujoco.mjtTrn.mjTRN_SITE)
+        act.gear = [0, 0, 0, -1, 0, 0]
+        act.set_to_velocity(kv=motor.slope_Nms_rad)
+        act.forcelimited = True
+        act.forcerange = [-motor.max_torque_Nm, motor.max_torque_Nm]
+
+
+def column_scales(q) -> tuple[np.ndarray, np.ndarray]:
+    """Thickness and density multipliers of each column: linear across the width, from
+    ``1 + g/2`` at the left (-x) column to ``1 - g/2`` at the right, g the quilt's gradients."""
+    x = (np.arange(q.columns) + 0.5) / q.columns - 0.5  # -0.5 .. 0.5 across the width
+    return 1.0 - q.thickness_gradient * x, 1.0 - q.density_gradient * x
+
+
+def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: list[float]) -> np.ndarray:
     """Fragment columns: chains hanging from the ridge, each tied to the shaft. Returns names (rows, cols)."""
     q = sc.quilt
     nr, nc = q.rows, q.columns
-    ly, lx, h = q.row_length_m, q.column_width_m, q.thickness_m
-    frag_mass = q.areal_density_kg_m2 * lx * ly
-    frames = [_frame(joints[r + 1] - joints[r]) for r in range(nr)]
+    ly, lx = q.row_length_m, q.column_width_m
+    h_scale, rho_scale = column_scales(q)
     names = np.empty((nr, nc), dtype=object)
     for c in range(nc):
+        h = q.thickness_m * h_scale[c]
+        frag_mass = q.areal_density_kg_m2 * h_scale[c] * rho_scale[c] * lx * ly
+        joints = _walk_chain(profile, 0.5 * h + GAP_M, ly, nr)
+        frames = [_frame(joints[r + 1] - joints[r]) for r in range(nr)]
         x_c = -0.5 * q.width_m + (c + 0.5) * lx
         bits = _EVEN if c % 2 == 0 else _ODD
         parent = spec.worldbody
@@ -175,8 +278,13 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, joints: np.ndarray, solref: li
                           rgba=[0.85, 0.55, 0.2, 1] if (r + c) % 2 else [0.75, 0.45, 0.15, 1])
             names[r, c] = body.name
             parent = body
+        if sc.machine.layout == "double":
+            n_seg, seg = _shaft_segments(sc)
+            shaft_body = f"shaft_s{min(int((x_c + 0.5 * sc.greenhouse.length_m) // seg), n_seg - 1):02d}"
+        else:
+            shaft_body = "shaft"
         eq = spec.add_equality(name=f"tie_c{c:02d}", type=mujoco.mjtEq.mjEQ_CONNECT,
-                               objtype=mujoco.mjtObj.mjOBJ_BODY, name1=names[nr - 1, c], name2="shaft")
+                               objtype=mujoco.mjtObj.mjOBJ_BODY, name1=names[nr - 1, c], name2=shaft_body)
         eq.data[0:3] = [0.0, ly, 0.0]
     return names
 
@@ -191,7 +299,7 @@ def _bushings(model: mujoco.MjModel, sc: Scenario, frag_body: np.ndarray) -> Bus
     """Lateral bushings between neighbouring columns of each row, at rest in the initial layout."""
     q = sc.quilt
     ly, lx, h = q.row_length_m, q.column_width_m, q.thickness_m
-    frag_mass = q.areal_density_kg_m2 * lx * ly
+    frag_mass = float(model.body_mass[frag_body].min())  # lightest fragment: conservative inverse mass
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     bi = frag_body[:, :-1].reshape(-1)
@@ -218,10 +326,11 @@ def _timestep(sc: Scenario, bushings: BushingSet) -> tuple[float, dict[str, floa
     # Largest admissible step of each element: explicit springs DT_SAFETY x 2/omega; soft
     # contacts timeconst/2 (below that MuJoCo silently stiffens them to 2 dt).
     shaft_inertia = 0.5 * sc.shaft.mass_kg * sc.shaft.radius_m**2
-    limits = {
-        "drive servo": DT_SAFETY * 2.0 / math.sqrt(sc.drive.servo_kp_Nm_rad / shaft_inertia),
-        "contact (timeconst/2)": 0.5 * sc.contact.timeconst_s,
-    }
+    limits = {"contact (timeconst/2)": 0.5 * sc.contact.timeconst_s}
+    if sc.machine.layout == "single":
+        limits["drive servo"] = DT_SAFETY * 2.0 / math.sqrt(sc.drive.servo_kp_Nm_rad / shaft_inertia)
+    else:
+        limits["shaft joints (2 b/k)"] = 2.0 * SHAFT_DAMP_S
     if sc.numerics.bushing_integration == "explicit":
         limits["bushing (explicit)"] = DT_SAFETY * bushings.critical_dt()
     dt_stable = min(limits.values())
@@ -256,15 +365,21 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     spec.compiler.autolimits = True
     solref = [sc.contact.timeconst_s, sc.contact.dampratio]
 
+    double = sc.machine.layout == "double"
     _roof_geom(spec, profile, 0.5 * sc.greenhouse.length_m + 0.05, sc)
     # Initial layout: joint points on the roof offset by half a thickness + gap; the shaft sits on
-    # the quilt's lower end (the layer to be wound lies between roll and roof).
-    joints = _walk_chain(profile, 0.5 * q.thickness_m + GAP_M, q.row_length_m, q.rows)
-    u_end0 = float(profile.project(joints[-1])[0])
-    center0 = joints[-1] + (0.5 * q.thickness_m + GAP_M + sc.shaft.radius_m) * profile.normal(u_end0)
-    _add_shaft(spec, sc, center0, solref)  # first in the tree
-    names = _add_quilt(spec, sc, joints, solref)
-    _add_drive(spec, sc)
+    # the quilt's lower end (the layer to be wound lies between roll and roof), on its thickest column.
+    h_max = q.thickness_m * float(column_scales(q)[0].max())
+    end = _walk_chain(profile, 0.5 * h_max + GAP_M, q.row_length_m, q.rows)[-1]
+    u_end0 = float(profile.project(end)[0])
+    center0 = end + (0.5 * h_max + GAP_M + sc.shaft.radius_m) * profile.normal(u_end0)
+    if double:
+        _add_double_machine(spec, sc, center0, solref)  # first in the tree
+    else:
+        _add_shaft(spec, sc, center0, solref)
+    names = _add_quilt(spec, sc, profile, solref)
+    if not double:
+        _add_drive(spec, sc)
     model = spec.compile()
 
     frag_body = np.vectorize(lambda n: model.body(n).id)(names).astype(int)
@@ -272,8 +387,22 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     dt, limits, warnings = _timestep(sc, bushings)
     model.opt.timestep = dt
     model.eq_solref[:] = [max(2 * dt, 0.002), 1.0]
-    jid = [model.joint(n).id for n in ("shaft_y", "shaft_z", "shaft_rot")]
+    def qadr(name):
+        return int(model.jnt_qposadr[model.joint(name).id])
+
+    def dadr(name):
+        return int(model.jnt_dofadr[model.joint(name).id])
+
+    if double:
+        ends = {side: ("site", model.site(f"end_{side}").id) for side in ("left", "right")}
+        drives = {side: (model.actuator(f"drive_{side}").id, None, 1.0) for side in ("left", "right")}
+        n_seg = sc.machine.shaft_segments
+        twist = [dadr(f"twist_{i:02d}") for i in range(1, n_seg)]
+        bend = [(dadr(f"bend_y_{i:02d}"), dadr(f"bend_z_{i:02d}")) for i in range(1, n_seg)]
+    else:
+        ends = {"mid": ("qpos", (qadr("shaft_y"), qadr("shaft_z")))}
+        drives = {"mid": (model.actuator("drive").id, dadr("shaft_rot"), -1.0)}
+        twist, bend = [], []
     return Built(model=model, spec=spec, profile=profile, frag_body=frag_body, bushings=bushings,
-                 dt_s=dt, dt_limits_s=limits, shaft_body=model.body("shaft").id,
-                 shaft_qpos=tuple(int(model.jnt_qposadr[j]) for j in jid), shaft_dof=int(model.jnt_dofadr[jid[2]]),
-                 shaft_center0=center0, u_end0_m=u_end0, warnings=warnings)
+                 dt_s=dt, dt_limits_s=limits, shaft_center0=center0, u_end0_m=u_end0, warnings=warnings,
+                 ends=ends, drives=drives, twist_dofs=twist, bend_dofs=bend)

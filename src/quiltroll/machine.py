@@ -1,0 +1,103 @@
+"""The machine's own physics, without MuJoCo: shaft tube section and stress, motor characteristic,
+synchronisation controller.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class TubeSection:
+    """Circular tube of outer diameter ``d_out_m`` and inner ``d_in_m`` [m] (0 = solid)."""
+
+    d_out_m: float
+    d_in_m: float = 0.0
+
+    @property
+    def area_m2(self) -> float:
+        """:math:`A = \\pi (D^2 - d^2)/4` [m^2]."""
+        return math.pi * (self.d_out_m**2 - self.d_in_m**2) / 4.0
+
+    @property
+    def second_moment_m4(self) -> float:
+        """Bending second moment :math:`I = \\pi (D^4 - d^4)/64` [m^4]."""
+        return math.pi * (self.d_out_m**4 - self.d_in_m**4) / 64.0
+
+    @property
+    def polar_moment_m4(self) -> float:
+        """Torsion constant of a round tube :math:`J = \\pi (D^4 - d^4)/32 = 2 I` [m^4]."""
+        return 2.0 * self.second_moment_m4
+
+    def von_mises_Pa(self, torsion_Nm, bending_Nm, axial_N=0.0):
+        """Largest von Mises stress in the section [Pa], at the outer fibre.
+
+        .. math:: \\sigma = \\frac{N}{A} + \\frac{M D/2}{I},\\quad \\tau = \\frac{T D/2}{J},
+                  \\quad \\sigma_{vM} = \\sqrt{\\sigma^2 + 3\\tau^2}
+
+        ``bending_Nm`` is the resultant bending moment (both axes combined).
+        """
+        c = 0.5 * self.d_out_m
+        sigma = np.asarray(axial_N) / self.area_m2 + np.abs(bending_Nm) * c / self.second_moment_m4
+        tau = np.abs(torsion_Nm) * c / self.polar_moment_m4
+        return np.sqrt(sigma**2 + 3.0 * tau**2)
+
+
+@dataclass(frozen=True)
+class GearMotor:
+    """AC gear motor with a linear slip characteristic at its output shaft.
+
+    ``speed_rad_s`` rated (synchronous minus rated slip is ignored: the command is the no-load
+    speed) [rad/s]; ``rated_torque_Nm``; ``rated_slip`` [-]; ``max_torque_Nm``.
+    The torque at output speed ``w`` for a command ``w_cmd``:
+    :math:`T = T_r (w_{cmd} - w) / (s_r w_{set})`, clipped to ``+-max_torque_Nm``.
+    """
+
+    speed_rad_s: float
+    rated_torque_Nm: float
+    rated_slip: float
+    max_torque_Nm: float
+
+    @classmethod
+    def from_rating(cls, power_W: float, efficiency: float, speed_rad_s: float, slip: float,
+                    breakdown: float) -> "GearMotor":
+        """Rated output torque ``efficiency x power / speed``; largest torque ``breakdown x rated``."""
+        rated = efficiency * power_W / speed_rad_s
+        return cls(speed_rad_s=speed_rad_s, rated_torque_Nm=rated, rated_slip=slip, max_torque_Nm=breakdown * rated)
+
+    @property
+    def slope_Nms_rad(self) -> float:
+        """Torque per unit speed drop :math:`T_r / (s_r w)` [N m s/rad] (the velocity gain)."""
+        return self.rated_torque_Nm / (self.rated_slip * self.speed_rad_s)
+
+    def torque_Nm(self, command_rad_s, speed_rad_s):
+        return np.clip(self.slope_Nms_rad * (np.asarray(command_rad_s) - speed_rad_s),
+                       -self.max_torque_Nm, self.max_torque_Nm)
+
+
+@dataclass
+class SyncController:
+    """PI speed correction from the position deviation of the two shaft ends.
+
+    ``deviation_m`` = (arc position of the right end) - (left end), both measured down the roof
+    from the ridge: positive when the left end leads. The returned correction ``c`` (fraction of
+    the set speed, limited to ``+-max_correction``) slows the leader: left command
+    ``x (1 - c/2)``, right ``x (1 + c/2)``. Anti-windup: the integral stops growing while the
+    output is limited.
+    """
+
+    kp_per_m: float
+    ki_per_m_s: float
+    max_correction: float
+    integral_m_s: float = field(default=0.0)
+
+    def update(self, deviation_m: float, dt_s: float) -> float:
+        trial = self.integral_m_s + deviation_m * dt_s
+        c = self.kp_per_m * deviation_m + self.ki_per_m_s * trial
+        if abs(c) <= self.max_correction:
+            self.integral_m_s = trial
+            return c
+        return math.copysign(self.max_correction, c)

@@ -1,0 +1,123 @@
+"""The double-side machine: tube stress, motor characteristic, controller, and short MuJoCo runs."""
+
+import math
+
+import numpy as np
+import pytest
+
+from quiltroll import engine, machine, presets
+from quiltroll.model import build
+from quiltroll.model.build import column_scales, shaft_joint_stiffness
+
+
+def test_tube_section_and_stress_textbook():
+    # 66 x 3.5 mm tube: I = pi (D^4 - d^4)/64, J = 2 I
+    t = machine.TubeSection(0.066, 0.059)
+    i = math.pi * (0.066**4 - 0.059**4) / 64
+    assert t.second_moment_m4 == pytest.approx(i) and t.polar_moment_m4 == pytest.approx(2 * i)
+    # pure torsion: tau = T c / J, von Mises sqrt(3) tau
+    assert t.von_mises_Pa(100.0, 0.0) == pytest.approx(math.sqrt(3) * 100.0 * 0.033 / (2 * i))
+    # pure bending: sigma = M c / I
+    assert t.von_mises_Pa(0.0, 50.0) == pytest.approx(50.0 * 0.033 / i)
+    # combined, by hand: sigma = 50 c / I, tau = 100 c / J
+    s, tau = 50 * 0.033 / i, 100 * 0.033 / (2 * i)
+    assert t.von_mises_Pa(100.0, 50.0) == pytest.approx(math.hypot(s, math.sqrt(3) * tau))
+    # the default shaft: 16.08 kg over 3 m of steel (7850 kg/m^3) matches the assumed 66 x 3.5 mm tube
+    assert 7850 * t.area_m2 * 3.0 == pytest.approx(16.08, rel=0.02)
+
+
+def test_gear_motor_characteristic_and_current():
+    w = math.radians(16.8)
+    mot = machine.GearMotor.from_rating(120.0, 0.5, w, 0.05, 2.5)
+    # rated output torque = eta P / omega = 0.5 * 120 / 0.29322 = 204.6 N m
+    assert mot.rated_torque_Nm == pytest.approx(0.5 * 120 / w)
+    # at rated slip the torque is the rated torque; at synchronous speed zero; clipped at breakdown
+    assert mot.torque_Nm(w, 0.95 * w) == pytest.approx(mot.rated_torque_Nm)
+    assert mot.torque_Nm(w, w) == 0.0
+    assert mot.torque_Nm(w, 0.0) == pytest.approx(2.5 * mot.rated_torque_Nm)
+    from quiltroll.validation import MotorConstants
+
+    assert MotorConstants(20.0, 0.25).torque_Nm(0.25 + 7.5 / 20) == pytest.approx(7.5)
+
+
+def test_sync_controller_sign_limit_and_antiwindup():
+    c = machine.SyncController(kp_per_m=2.0, ki_per_m_s=0.5, max_correction=0.1)
+    # left leads by 1 cm: slow the left (positive correction), P + I by hand
+    assert c.update(0.01, 0.1) == pytest.approx(2.0 * 0.01 + 0.5 * 0.001)
+    # a large deviation saturates, and the integral does not wind up meanwhile
+    before = c.integral_m_s
+    assert c.update(1.0, 0.1) == pytest.approx(0.1)
+    assert c.integral_m_s == before
+    assert c.update(-0.01, 0.1) < 0
+
+
+def test_column_scales_of_a_non_uniform_quilt(default_scenario):
+    q = default_scenario.replace(quilt={"columns": 4, "thickness_gradient": 0.2}).quilt
+    h, rho = column_scales(q)
+    np.testing.assert_allclose(h, [1.075, 1.025, 0.975, 0.925])
+    np.testing.assert_allclose(rho, 1.0)
+
+
+def test_compliant_shaft_stiffness_by_hand(default_scenario):
+    sc = default_scenario.replace(machine={"layout": "double", "shaft_segments": 10})
+    k_t, k_b = shaft_joint_stiffness(sc)
+    i = math.pi * (0.066**4 - 0.059**4) / 64
+    assert k_t == pytest.approx(7.93e10 * 2 * i / 0.3)
+    assert k_b == pytest.approx(2.06e11 * i / 0.3)
+
+
+def _double(**kw):
+    base = presets.default().replace(quilt={"length_m": 2.0, "columns": 4}, greenhouse={"apron_m": 0.0})
+    return base.replace(machine={"layout": "double"}, **kw)
+
+
+@pytest.fixture(scope="module")
+def equal_motors():
+    return engine.simulate(_double(), duration_s=4.0)
+
+
+def test_equal_motors_stay_level_and_share_the_load(equal_motors):
+    ch = equal_motors.channels
+    assert equal_motors.summary["stable"]
+    # uniform quilt, equal motors: the ends stay level within 0.05 deg of roof slope, 1/60 of the
+    # paper's 3 deg (measured 0.036 deg, a transient at the end of the speed ramp; 0.012 deg after 1 s)
+    assert np.abs(ch["deviation_deg"]).max() < 0.05
+    # the two motors share the load: mean torques within 1 % of each other after the start
+    on = ch["t_s"] > 1.0
+    assert ch["torque_left_Nm"][on].mean() == pytest.approx(ch["torque_right_Nm"][on].mean(), rel=0.01)
+
+
+def test_double_total_torque_matches_single_drive(equal_motors):
+    # the same quilt on the rigid single-drive shaft: mean torque after the start within 3 %
+    # (the double layout adds the motors' reflected rotor inertia, which only matters while
+    # accelerating, and a compliant shaft)
+    single = engine.simulate(_double().replace(machine={"layout": "single"}), duration_s=4.0).channels
+    dbl = equal_motors.channels
+    on = dbl["t_s"] > 1.0
+    assert dbl["torque_Nm"][on].mean() == pytest.approx(single["torque_Nm"][on].mean(), rel=0.03)
+
+
+def test_speed_mismatch_makes_a_circulating_torque_of_kv_dw():
+    # two stiff speed-holding motors on a torsionally stiff shaft cannot run at different speeds:
+    # the mismatch becomes a circulating torque T_left - T_right = kv * m * omega (linear slip)
+    m = 0.02
+    sc = _double(drive={"speed_mismatch": m})
+    res = engine.simulate(sc, duration_s=3.0)
+    ch = res.channels
+    on = ch["t_s"] > 2.0
+    mot = machine.GearMotor.from_rating(120.0, 0.5, math.radians(16.8), 0.05, 2.5)
+    expected = mot.slope_Nms_rad * m * math.radians(16.8)  # 81.9 N m
+    diff = (ch["torque_left_Nm"] - ch["torque_right_Nm"])[on].mean()
+    assert diff == pytest.approx(expected, rel=0.03)
+    # and the ends stay level: the twist carrying it (82 N m / 2e4 N m/rad = 4 mrad over the shaft)
+    # moves one end by ~0.2 mm of roll travel, 0.004 deg of slope; bound 0.01 deg once the start-up
+    # transient (0.057 deg at the end of the speed ramp, decaying over ~1.5 s) is over (measured 0.0018)
+    assert np.abs(ch["deviation_deg"][on]).max() < 0.01
+    assert res.summary["max_torsion_Nm"] > 0.5 * expected
+
+
+def test_double_layout_model_is_in_the_tree_with_both_drives():
+    b = build(_double())
+    assert set(b.drives) == {"left", "right"}
+    assert b.model.neq == 4  # only the quilt's ties to the shaft
+    assert b.dt_s == pytest.approx(0.002)
