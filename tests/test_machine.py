@@ -121,3 +121,23 @@ def test_double_layout_model_is_in_the_tree_with_both_drives():
     assert set(b.drives) == {"left", "right"}
     assert b.model.neq == 4  # only the quilt's ties to the shaft
     assert b.dt_s == pytest.approx(0.002)
+
+
+def test_release_reverses_and_unwinds_holding_the_roll():
+    # a short quilt: wind it (all but the stop margin), then the drive reverses and lets it down
+    sc = presets.default().replace(quilt={"length_m": 0.8, "columns": 1, "rows": 40}, greenhouse={"apron_m": 0.0},
+                                   drive={"direction": "release"}, numerics={"stop_margin_m": 0.3})
+    res = engine.simulate(sc)
+    s, ch = res.summary, res.channels
+    assert s["stable"] and s["stop_reason"] == "released"
+    rel = ch["phase"] == 1
+    assert rel.any() and (~rel).any()
+    # letting the roll down, the motor still holds its weight on the slope (torque in the winding
+    # sense stays positive, quasi-statically G r sin(alpha) both ways when there is no rolling
+    # resistance) while turning backwards: it absorbs power (generator / brake)
+    after = rel & (ch["t_s"] > s["release"]["t_start_s"] + 2.0)
+    up = ~rel & (ch["t_s"] > 1.0)
+    assert ch["torque_Nm"][after].mean() > 0
+    assert np.mean(ch["torque_Nm"][after] * ch["shaft_speed_deg_s"][after]) < 0
+    assert ch["torque_Nm"][after].mean() == pytest.approx(ch["torque_Nm"][up].mean(), rel=0.25)
+    assert ch["rolled_length_m"][-1] <= 0.05 + 0.02

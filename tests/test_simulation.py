@@ -127,3 +127,12 @@ def test_auto_timestep_honours_explicit_bushing_limit():
     b = build(_roof_only(columns=3).replace(numerics={"bushing_integration": "explicit"}))
     assert b.dt_s == pytest.approx(min(b.dt_limits_s.values()))
     assert b.dt_s < 1e-4 and not b.warnings
+
+
+def test_short_quilt_on_gentle_slope_does_not_sink_into_roof():
+    # regression: with a cylinder roof and MuJoCo's native CCD the lowest fragment sank 11 mm into
+    # the roof within 0.1 s for a 1.0 m quilt (roll on a 31 deg slope); the convex hull roof holds
+    sc = presets.default().replace(quilt={"length_m": 1.0, "columns": 1}, greenhouse={"apron_m": 0.0})
+    res = engine.simulate(sc, duration_s=3.0)
+    assert res.summary["stable"]
+    assert res.channels["max_penetration_m"].max() < 0.2 * sc.quilt.thickness_m

@@ -211,12 +211,26 @@ def _cmd_run(args) -> int:
     res.save(out)
     plots.save(plots.torque_figure(res.channels, title="quiltroll roll-up: drive torque",
                                    theory=theory.theory_curve(sc)), out / "torque.png")
+    if sc.machine.layout == "double" and len(res.channels["t_s"]):
+        plots.save(plots.fig7_figure(res.channels, title="double-side machine: ends, motors, deviation"),
+                   out / "fig7.png")
     s = res.summary
     if s["max_torque_Nm"] is not None:
         console.print(
             f"peak {s['max_torque_Nm']:.2f} N m at t = {s['t_at_max_s']:.1f} s (slope {s['slope_at_max_deg']:.1f} deg); "
             f"theory peak {s['max_theory_torque_Nm']:.2f} N m; mean |sim - theory| "
             f"{s['mean_abs_dev_from_theory_Nm']:.2f} N m")
+    if s.get("min_safety_factor") is not None:
+        back = s["t_back_in_step_s"]
+        console.print(
+            f"deviation: max {s['max_deviation_deg']:.2f} deg at t = {s['t_at_max_deviation_s']:.1f} s, "
+            f"back in step {'at t = %.1f s' % back if back is not None else 'not reached'}; motors max "
+            f"{s['max_torque_left_Nm']:.1f} / {s['max_torque_right_Nm']:.1f} N m; shaft safety factor "
+            f"{s['min_safety_factor']:.1f}")
+    if "release" in s and s["release"].get("started"):
+        r = s["release"]
+        console.print(f"release from t = {r['t_start_s']:.1f} s: torque {r['min_torque_Nm']:.2f} .. "
+                      f"{r['max_torque_Nm']:.2f} N m, mean {r['mean_torque_Nm']:.2f} N m")
     console.print(f"{s['stop_reason']} after {s['sim_s']:.1f} s simulated in {s['wall_s']:.1f} s wall "
                   f"(dt {s['dt_s'] * 1e3:.2f} ms) -> {out}")
     if not s["stable"]:

@@ -327,7 +327,8 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
 
 
 def summarize_release(ch: dict[str, np.ndarray]) -> dict:
-    """Torque figures of the release phase (drive reversed) [N m]; negative torque brakes."""
+    """Torque figures of the release phase (drive reversed) [N m]. The torque (winding sense) stays
+    positive while the motor holds the roll's weight on the slope; its power is then negative."""
     rel = ch["phase"] == 1
     if not rel.any():
         return {"started": False}

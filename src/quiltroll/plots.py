@@ -111,3 +111,35 @@ def validation_figure(v, theory_fitted_Nm=None, title: str = ""):
     ax2.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def fig7_figure(ch: dict, title: str = ""):
+    """Fig. 7-style plot of a double-side run: slope at both ends, both motors' torque and current,
+    and the left-right deviation with the controller's speed correction."""
+    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    t = ch["t_s"]
+    a1.plot(t, ch["slope_left_deg"], color="C0", label="left end")
+    a1.plot(t, ch["slope_right_deg"], color="C3", ls="--", label="right end")
+    a1.set_ylabel("roof slope at end [deg]")
+    a1.legend(fontsize=8)
+    a2.plot(t, ch["torque_left_Nm"], color="C0", lw=0.8, label="left motor torque")
+    a2.plot(t, ch["torque_right_Nm"], color="C3", lw=0.8, label="right motor torque")
+    a2.set_ylabel("torque [N m]")
+    a2b = a2.twinx()
+    a2b.plot(t, ch["current_left_A"], color="C0", lw=0.5, alpha=0.4)
+    a2b.plot(t, ch["current_right_A"], color="C3", lw=0.5, alpha=0.4)
+    a2b.set_ylabel("current [A] (faint)")
+    a2.legend(fontsize=8)
+    a3.plot(t, ch["deviation_deg"], color="C2", label="deviation (slope right - left)")
+    a3.set_ylabel("deviation [deg]")
+    a3b = a3.twinx()
+    a3b.plot(t, 100 * ch["correction"], color="C4", lw=0.8, label="speed correction")
+    a3b.set_ylabel("correction [%]", color="C4")
+    a3.set_xlabel("time [s]")
+    a3.legend(fontsize=8, loc="upper left")
+    for a in (a1, a2, a3):
+        a.grid(alpha=0.3)
+    if title:
+        a1.set_title(title)
+    fig.tight_layout()
+    return fig
