@@ -144,15 +144,13 @@ class Machine:
     """Machine layout.
 
     ``layout`` "single": rigid shaft turned by one ideal speed drive (the foundation model);
-    "double": the paper's double-side machine: a motor at each end on a mounting frame guided
-    in its gable plane by the track, a torsionally and flexurally compliant shaft of
-    ``shaft_segments`` segments, couplings free in misalignment. ``frame_mass_kg`` [kg] per
-    frame (its weight is carried by the track wheels).
+    "double": the paper's double-side machine: a gear motor at each end turning the shaft
+    against its track-guided mounting frame, and a torsionally and flexurally compliant shaft of
+    ``shaft_segments`` segments (docs/machine.md).
     """
 
     layout: str = _c("single", "double")
     shaft_segments: int = _i(2, 200)
-    frame_mass_kg: float = _f(0, 1e4)
 
 
 @dataclass(frozen=True)
