@@ -102,8 +102,6 @@ def _calibration(text: str) -> tuple[float, float, float]:
 
 
 def _cmd_validate(args) -> int:
-    import json
-
     import numpy as np
     import pandas as pd
 
@@ -129,12 +127,9 @@ def _cmd_validate(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     common = sim["t_s"].between(v.t_s[0], v.t_s[-1]).to_numpy()
-    fitted_sc = sc.replace(theory={"rolling_resistance_k": max(v.fitted_k, 0.0)})
-    q, sh = fitted_sc.quilt, fitted_sc.shaft
     fitted = theory.drive_torque_Nm(np.maximum(sim["rolled_length_m"].to_numpy()[common], 0.0),
-                                    np.radians(sim["slope_deg"].to_numpy()[common]), width_m=q.width_m,
-                                    areal_density_kg_m2=q.areal_density_kg_m2, shaft_mass_kg=sh.mass_kg,
-                                    shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m, k=v.fitted_k)
+                                    np.radians(sim["slope_deg"].to_numpy()[common]), k=v.fitted_k,
+                                    **theory.scenario_parameters(sc))
     plots.save(plots.validation_figure(v, fitted, title=f"validation: {Path(args.measured).name}"),
                out / "validation.png")
     table = pd.DataFrame({"t_s": v.t_s, "simulated_Nm": v.simulated_Nm, "measured_mean_Nm": v.mean_Nm,

@@ -125,8 +125,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     n_rec = max(1, int(round(sc.numerics.record_interval_s / dt)))
     n_ctl = max(1, int(round(sc.control.period_s / dt)))
     wound_at = q.length_m - sc.numerics.stop_margin_m
-    theory_kw = dict(width_m=q.width_m, areal_density_kg_m2=q.areal_density_kg_m2, shaft_mass_kg=sh.mass_kg,
-                     shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m, k=sc.theory.rolling_resistance_k)
+    theory_kw = theory.scenario_parameters(sc) | {"k": sc.theory.rolling_resistance_k}
     bush = b.bushings
     implicit = sc.numerics.bushing_integration == "implicit"
     xfrc = d.xfrc_applied

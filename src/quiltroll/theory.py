@@ -59,6 +59,13 @@ def drive_torque_Nm(rolled_m, slope_rad, *, width_m: float, areal_density_kg_m2:
     return g * r * (k * np.cos(a) + np.sin(a))
 
 
+def scenario_parameters(sc) -> dict:
+    """Keyword arguments of :func:`drive_torque_Nm` taken from a scenario, without ``k``."""
+    q, sh = sc.quilt, sc.shaft
+    return dict(width_m=q.width_m, areal_density_kg_m2=q.areal_density_kg_m2, shaft_mass_kg=sh.mass_kg,
+                shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m)
+
+
 def theory_curve(sc, n: int = 400) -> dict[str, np.ndarray]:
     """The quasi-static load curve along the roll path of scenario ``sc`` (no MuJoCo).
 
@@ -78,8 +85,6 @@ def theory_curve(sc, n: int = 400) -> dict[str, np.ndarray]:
     slope = profile.slope_rad(q.length_m - s)
     angle = spiral_angle_rad(s, sh.radius_m, q.thickness_m)
     t = angle / np.radians(sc.drive.speed_deg_s) + 0.5 * RAMP_S
-    torque = drive_torque_Nm(s, slope, width_m=q.width_m, areal_density_kg_m2=q.areal_density_kg_m2,
-                             shaft_mass_kg=sh.mass_kg, shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m,
-                             k=sc.theory.rolling_resistance_k)
+    torque = drive_torque_Nm(s, slope, k=sc.theory.rolling_resistance_k, **scenario_parameters(sc))
     return {"t_s": t, "rolled_length_m": s, "roll_radius_m": spiral_radius_m(s, sh.radius_m, q.thickness_m),
             "spiral_angle_deg": np.degrees(angle), "slope_deg": np.degrees(slope), "theory_torque_Nm": torque}

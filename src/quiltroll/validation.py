@@ -188,9 +188,7 @@ def fit_k(torque_Nm, rolled_m, slope_rad, sc) -> float:
     Eq. 13 is linear in k: ``M = A + k B`` with ``A = M(k=0)``, ``B = M(k=1) - M(k=0)`` on the
     given rolled length and slope, so ``k = sum((M - A) B) / sum(B^2)``.
     """
-    q, sh = sc.quilt, sc.shaft
-    kw = dict(width_m=q.width_m, areal_density_kg_m2=q.areal_density_kg_m2, shaft_mass_kg=sh.mass_kg,
-              shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m)
+    kw = theory.scenario_parameters(sc)
     a = theory.drive_torque_Nm(rolled_m, slope_rad, k=0.0, **kw)
     b = theory.drive_torque_Nm(rolled_m, slope_rad, k=1.0, **kw) - a
     return float(np.sum((np.asarray(torque_Nm) - a) * b) / np.sum(b * b))
