@@ -5,7 +5,7 @@ to the target (issue 2: the full default roll-up at <= 2 wall s per simulated se
 2-core reference machine; a ratio <= 1 meets it).
 
     python bench/bench_rollup.py            # 20 s of the default 3D model + the 1-column model
-    python bench/bench_rollup.py --full     # the whole default roll-up (about 3 minutes)
+    python bench/bench_rollup.py --full     # the whole default roll-up (about 5 minutes)
 """
 
 from __future__ import annotations
