@@ -74,6 +74,13 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--dt", type=_dt_list, default=("auto", 0.001), help="convergence: time steps [s] (auto,0.001)")
     st.add_argument("--columns", type=_int_list, default=(1,),
                     help="convergence: columns (default 1: one column of full width, exact for a symmetric quilt)")
+    rn = sub.add_parser("render", help="snapshots, side view and animation of a run (headless)")
+    rn.add_argument("source", help="a run directory (from 'quiltroll run') or a scenario TOML to run first")
+    rn.add_argument("--times", type=_float_list, help="snapshot times [s] (default: 5 evenly spread)")
+    rn.add_argument("--out", help="output directory (default: RUN_DIR/render, or runs/render)")
+    rn.add_argument("--video", action="store_true", help="also write an MP4 animation of the whole run")
+    rn.add_argument("--fps", type=_positive, default=10.0, help="animation frame rate (default 10)")
+    rn.add_argument("--duration", type=_positive, help="with a scenario: simulated time [s]")
     va = sub.add_parser("validate", help="compare measured motor currents with a simulation")
     va.add_argument("measured", help="CSV: t_s (or t_ms), optional test, currents NAME_A or NAME_mA")
     src = va.add_mutually_exclusive_group()
@@ -89,6 +96,41 @@ def _parser() -> argparse.ArgumentParser:
     va.add_argument("--max-shift", type=_positive, default=10.0, help="largest time shift searched [s] (default 10)")
     va.add_argument("--out", default="runs/validate", help="output directory (default: runs/validate)")
     return p
+
+
+def _float_list(text: str) -> tuple[float, ...]:
+    try:
+        vals = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        vals = ()
+    if not vals or not all(math.isfinite(v) and v >= 0 for v in vals):
+        raise argparse.ArgumentTypeError(f"must be comma-separated times >= 0; got {text!r}")
+    return vals
+
+
+def _cmd_render(args) -> int:
+    import numpy as np
+
+    from quiltroll import engine, plots, render, scenario
+
+    src = Path(args.source)
+    if src.is_dir():
+        rep = render.Replay.from_dir(src)
+        out = Path(args.out or src / "render")
+    else:
+        sc = scenario.load(src)
+        res = engine.simulate(sc, duration_s=args.duration, keep_states=STATE_INTERVAL_S)
+        rep = render.Replay.from_result(sc, res)
+        out = Path(args.out or "runs/render")
+        res.save(out)
+    times = args.times or tuple(np.linspace(rep.t_s[0], rep.t_s[-1], 5))
+    out.mkdir(parents=True, exist_ok=True)
+    files = render.snapshots(rep, times, out)
+    plots.save(render.side_view_figure(rep, times), out / "sideview.png")
+    if args.video:
+        files.append(render.video(rep, out / "rollup.mp4", fps=args.fps))
+    print(f"{len(files)} files ({', '.join(sorted({f.suffix for f in files}))}) and sideview.png -> {out}")
+    return 0
 
 
 def _calibration(text: str) -> tuple[float, float, float]:
@@ -163,6 +205,41 @@ def _cmd_validate(args) -> int:
     return 0
 
 
+STATE_INTERVAL_S = 0.2
+"""Saved states of a run (states.npz) for replay and rendering, about every 0.2 s."""
+
+
+def _run_report(out: Path, sc, res, console) -> None:
+    """report.md of a run: summary, torque plot, side view and (if OpenGL works) snapshots."""
+    import numpy as np
+
+    from quiltroll import plots, render, report
+
+    s = res.summary
+    rows = [{"quantity": k, "value": s[k]} for k in (
+        "max_torque_Nm", "t_at_max_s", "slope_at_max_deg", "max_theory_torque_Nm", "mean_abs_dev_from_theory_Nm",
+        "sim_s", "wall_s", "dt_s", "stable", "stop_reason") if s.get(k) is not None]
+    pics = ""
+    if len(res.channels["t_s"]) and res.states:
+        rep = render.Replay.from_result(sc, res)
+        times = tuple(np.linspace(rep.t_s[0], rep.t_s[-1], 3))
+        plots.save(render.side_view_figure(rep, times), out / "sideview.png")
+        pics = "![side view](sideview.png)\n\n"
+        try:
+            snaps = render.snapshots(rep, times, out / "snapshots", width=480, height=360)
+            pics += " ".join(f"![{f.stem}](snapshots/{f.name})" for f in snaps)
+        except Exception as exc:  # no OpenGL here: the side view stands in
+            console.print(f"[yellow]warning:[/] no snapshots ({type(exc).__name__}: {exc}); side view only")
+            pics += f"(no rendered snapshots: {type(exc).__name__})"
+    report.write(out / "report.md", "quiltroll run", [
+        ("Summary", report.md_table(rows, [("quantity", "quantity", ""), ("value", "value", "")])),
+        ("Drive torque", "![torque](torque.png)" + ("\n\n![Fig. 7](fig7.png)" if sc.machine.layout == "double" else "")),
+        ("Roll-up", pics or "no states"),
+        ("Scenario", report.scenario_block("resolved", res.scenario_toml)),
+        ("Software", report.versions()),
+    ])
+
+
 def _cmd_theory(args) -> int:
     import pandas as pd
 
@@ -202,10 +279,12 @@ def _cmd_run(args) -> int:
         def progress(t_s, total_s):
             bar.update(task, completed=min(t_s / total_s, 1.0), t=t_s)
 
-        res = engine.simulate(sc, duration_s=args.duration, progress=progress, built=built)
+        res = engine.simulate(sc, duration_s=args.duration, progress=progress, built=built,
+                              keep_states=STATE_INTERVAL_S)
     res.save(out)
     plots.save(plots.torque_figure(res.channels, title="quiltroll roll-up: drive torque",
                                    theory=theory.theory_curve(sc)), out / "torque.png")
+    _run_report(out, sc, res, console)
     if sc.machine.layout == "double" and len(res.channels["t_s"]):
         plots.save(plots.fig7_figure(res.channels, title="double-side machine: ends, motors, deviation"),
                    out / "fig7.png")
@@ -262,7 +341,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return {"run": _cmd_run, "theory": _cmd_theory, "study": _cmd_study,
-                "validate": _cmd_validate}[args.command](args)
+                "validate": _cmd_validate, "render": _cmd_render}[args.command](args)
     except ScenarioError as exc:
         print(f"quiltroll: error: {exc}", file=sys.stderr)
         return 2

@@ -98,12 +98,14 @@ class _SpeedProgramme:
 
 def simulate(sc: Scenario, *, duration_s: float | None = None,
              progress: Callable[[float, float], None] | None = None,
-             energy: bool = False, keep_states: bool = False, built: Built | None = None) -> Result:
+             energy: bool = False, keep_states: bool | float = False, built: Built | None = None) -> Result:
     """Run the roll-up (or roll-up and release) of scenario ``sc`` and return its :class:`Result`.
 
     ``duration_s`` overrides ``numerics.duration_s``; ``progress(t_s, duration_s)`` is called
     about every simulated half second; ``energy`` fills ``summary["energy"]`` with the energy
-    ledger; ``keep_states`` stores ``qpos`` at each record in ``result.states``.
+    ledger; ``keep_states`` stores ``qpos`` in ``result.states`` (``t_s``, ``qpos``, ``record``: the
+    row of the channels it belongs to), at every record if ``True`` or about every
+    ``keep_states`` seconds if a number (for replay and rendering).
     A run stops when the quilt is wound (``stop_reason = "wound"``; with ``direction =
     "release"`` the drive then reverses and the run stops when it is unwound, ``"released"``),
     at the duration (``"duration"``), or on divergence (``"diverged: ..."``, ``stable = false``),
@@ -163,6 +165,8 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     names = list(CHANNEL_UNITS) + (list(DOUBLE_CHANNEL_UNITS) if double else [])
     rows: dict[str, list] = {k: [] for k in names}
     states: list[np.ndarray] = []
+    state_rows: list[int] = []
+    n_state = 1 if keep_states is True else max(1, int(round(float(keep_states) / (n_rec * dt)))) if keep_states else 0
     torque_acc = np.zeros(len(sides))
     work = 0.0
     stop_reason = "duration"
@@ -261,8 +265,9 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
             s_end = tube.von_mises_Pa(np.abs(side_tq), 0.0)
             s_mid = tube.von_mises_Pa(m_twist, bending)
             rows["stress_max_Pa"].append(float(max(s_end.max(), s_mid.max() if len(s_mid) else 0.0)))
-        if keep_states:
+        if n_state and (len(rows["t_s"]) - 1) % n_state == 0:
             states.append(d.qpos.copy())
+            state_rows.append(len(rows["t_s"]) - 1)
         torque_acc[:] = 0.0
         if progress is not None and d.time >= next_progress:
             progress(d.time, duration_s)
@@ -283,6 +288,10 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
             break
     if progress is not None:
         progress(min(d.time, duration_s), duration_s)
+    last = len(rows["t_s"]) - 1
+    if n_state and last >= 0 and state_rows[-1] != last and rows["t_s"][last] == d.time:
+        states.append(d.qpos.copy())  # always keep the final state
+        state_rows.append(last)
 
     channels = {k: np.asarray(v, dtype=float) for k, v in rows.items()}
     # roll-up statistics after the drive's speed ramp; the start-up transient is reported apart
@@ -321,7 +330,8 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         ledger.motor_J = work
         summary["energy"] = {k: getattr(ledger, k) for k in ledger.__dataclass_fields__} | {
             "residual_J": ledger.residual_J}
-    st = {"qpos": np.array(states)} if keep_states else {}
+    st = ({"qpos": np.array(states), "record": np.array(state_rows, dtype=int),
+           "t_s": channels["t_s"][state_rows]} if n_state else {})
     return Result(channels=channels, summary=summary, scenario_toml=sc.dumps(), states=st)
 
 

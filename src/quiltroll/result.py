@@ -73,12 +73,15 @@ class Result:
         return pd.DataFrame(self.channels)
 
     def save(self, out_dir: str | Path) -> Path:
-        """Write ``timeseries.csv``, ``summary.json`` and ``scenario.toml`` into ``out_dir``."""
+        """Write ``timeseries.csv``, ``summary.json``, ``scenario.toml`` and, if states were kept,
+        ``states.npz`` (``t_s``, ``qpos``, ``record``; exact float64 for replay) into ``out_dir``."""
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         self.to_pandas().to_csv(out / "timeseries.csv", index=False, float_format="%.6g")
         (out / "summary.json").write_text(json.dumps(self.summary, indent=2) + "\n")
         (out / "scenario.toml").write_text(self.scenario_toml)
+        if self.states:
+            np.savez_compressed(out / "states.npz", **self.states)
         return out
 
 

@@ -128,13 +128,16 @@ def _roof_geom(spec: mujoco.MjSpec, profile: RoofProfile, half_len: float, sc: S
     # 1.0 m quilt; the hull keeps contacts under 1.5 mm.)
     u = np.linspace(0.0, profile.roof_length_m, max(2, int(math.ceil(profile.roof_length_m / ROOF_FACET_M)) + 1))
     yz = profile.point(u)
-    low = -0.5 * max(1.0, float(yz[:, 1].max()))
+    low = -0.01  # the hull's base just below the ground: the roof body reads as the greenhouse
     sect = np.vstack([yz, [[yz[-1, 0], low], [yz[0, 0], low]]])
     verts = np.concatenate([np.column_stack([np.full(len(sect), s * half_len), sect]) for s in (-1, 1)])
     spec.add_mesh(name="roof_mesh", uservert=verts.reshape(-1).tolist())
     body.add_geom(name="roof", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="roof_mesh", **common)
     if profile.apron_m > 0:
-        body.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], **common)
+        body.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
+                      **(common | {"rgba": [0.45, 0.5, 0.4, 1]}))
+    body.add_light(name="sun", pos=[0, -2.0, 4.0], dir=[0.2, 0.4, -1.0], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+                   diffuse=[0.8, 0.8, 0.8])
 
 
 def _add_shaft(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, solref: list[float]) -> None:
