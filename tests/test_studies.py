@@ -46,6 +46,8 @@ def test_table2_study_writes_cases_figures_table_and_report(tmp_path):
     assert (tmp_path / "fig9_overlay.png").exists() and (tmp_path / "table2.csv").exists()
     text = st.report_path.read_text()
     assert "![overlay](fig9_overlay.png)" in text and "mujoco" in text and "[quilt]" in text
+    # each case's side view and rendered end state are embedded
+    assert "(case4_t1.5cm_L200cm/sideview.png)" in text and "case4_t1.5cm_L200cm/snapshots/snap_side_" in text
     # six findings: two studies x (raw peak, smoothed peak, theory peak)
     assert len(st.findings) == 6 and all(isinstance(f["holds"], bool) for f in st.findings)
     # cases 1 and 3 are the same condition: same numbers

@@ -117,10 +117,18 @@ def _overlay(img: np.ndarray, text: str) -> np.ndarray:
 def video(rep: Replay, path: str | Path, fps: float = 10.0, width: int = 640, height: int = 480,
           view: str = "3d") -> Path:
     """Animation of the whole run from its saved states, one frame per saved state, with time,
-    torque and slope overlaid. MP4 (H.264) through imageio-ffmpeg; a ``.gif`` path writes a GIF."""
+    torque and slope overlaid. MP4 (H.264) through imageio-ffmpeg; a ``.gif`` path writes a GIF,
+    and so does an MP4 request where no ffmpeg encoder can be found. Returns the path written."""
     import imageio.v2 as iio2
 
     p = Path(path)
+    if p.suffix != ".gif":
+        try:
+            import imageio_ffmpeg
+
+            imageio_ffmpeg.get_ffmpeg_exe()
+        except (ImportError, RuntimeError):
+            p = p.with_suffix(".gif")
     ch = rep.channels
     kw = {"fps": fps} if p.suffix != ".gif" else {"duration": 1.0 / fps}
     if p.suffix != ".gif":

@@ -19,6 +19,9 @@ from quiltroll.presets.table2 import STUDIES, TABLE2
 from quiltroll.result import Result
 from quiltroll.scenario import Scenario
 
+STATE_INTERVAL_S = 0.5
+"""Each case keeps its state about every 0.5 s (``CASE/states.npz``) for its pictures."""
+
 SMOOTH_S = 2.0
 """Window [s] of the centred moving mean used for the 'smoothed peak' (removes fragment ripple)."""
 
@@ -31,7 +34,7 @@ def _simulate(args: tuple[Scenario, float | None]) -> Result:
     from quiltroll import engine
 
     sc, duration = args
-    return engine.simulate(sc, duration_s=duration)
+    return engine.simulate(sc, duration_s=duration, keep_states=STATE_INTERVAL_S)
 
 
 def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | None = None) -> dict[str, Result]:
@@ -101,9 +104,31 @@ def case_row(name: str, res: Result, start_s: float = 3.0) -> dict:
 
 
 def _save_case(out: Path, name: str, sc: Scenario, res: Result) -> Path:
+    """A case's outputs, with its side view and a rendered end-state snapshot (when OpenGL works)."""
+    from quiltroll import render
+
     d = res.save(out / name)
     plots.save(plots.torque_figure(res.channels, title=name, theory=theory.theory_curve(sc)), d / "torque.png")
+    if res.states and len(res.channels["t_s"]):
+        rep = render.Replay.from_result(sc, res)
+        times = (rep.t_s[0], 0.5 * (rep.t_s[0] + rep.t_s[-1]), rep.t_s[-1])
+        plots.save(render.side_view_figure(rep, times), d / "sideview.png")
+        try:
+            render.snapshots(rep, [rep.t_s[-1]], d / "snapshots", width=480, height=360)
+        except Exception:  # no OpenGL: the side view stands in
+            pass
     return d
+
+
+def _pictures(results: dict, out: Path) -> str:
+    """Markdown embedding each case's side view and, if rendered, its end-state side snapshot."""
+    parts = []
+    for name in results:
+        snaps = sorted((out / name / "snapshots").glob("snap_side_*.png"))
+        side = f" ![{name} end]({name}/snapshots/{snaps[-1].name})" if snaps else ""
+        if (out / name / "sideview.png").exists():
+            parts.append(f"**{name}**\n\n![{name} side view]({name}/sideview.png){side}")
+    return "\n\n".join(parts) or "no states kept"
 
 
 @dataclass
@@ -193,6 +218,7 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall) -
                     + f"\n\nSmoothed peak: centred {SMOOTH_S:.0f} s moving mean of the drive torque."),
         ("The paper's findings", report.md_table(findings, fcols) + "\n\n" + where + "\n\n" + differs),
         ("Load curves (Fig. 9)", "![overlay](fig9_overlay.png)\n\n" + figs),
+        ("Roll-up pictures", _pictures(results, out)),
         ("Scenarios", "\n".join(report.scenario_block(n, results[n].scenario_toml) for n in results)),
         ("Software", report.versions()),
     ]
@@ -240,6 +266,7 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
         ("Summary", f"Base scenario resolved below; {len(results)} runs on {jobs} worker(s), wall {wall:.0f} s.\n\n"
                     + report.md_table(table.to_dict("records"), cols) + "\n\n" + advice),
         ("Figures", "![convergence](convergence.png)\n\n![curves](curves.png)"),
+        ("Roll-up pictures", _pictures({n: results[n] for n in table["case"]}, out)),
         ("Scenarios", "\n".join(report.scenario_block(n, results[n].scenario_toml) for n in table["case"])),
         ("Software", report.versions()),
     ]
