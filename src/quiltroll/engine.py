@@ -140,7 +140,6 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     tube = TubeSection(sh.diameter_m, sh.inner_diameter_m)
     twist, bend = np.array(b.twist_dofs, dtype=int), np.array(b.bend_dofs, dtype=int).reshape(-1, 2)
     # internal moments of the compliant shaft = spring + damper torque of its junction joints
-    # (not qfrc_passive, which also carries the frames' gravity compensation)
     jdofs = np.concatenate([twist, bend.reshape(-1)])
     j_qadr = m.jnt_qposadr[m.dof_jntid[jdofs]]
     j_k = m.jnt_stiffness[m.dof_jntid[jdofs]]
