@@ -293,10 +293,12 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         state_rows.append(last)
 
     channels = {k: np.asarray(v, dtype=float) for k, v in rows.items()}
-    # roll-up statistics after the drive's speed ramp; the start-up transient is reported apart
-    up = (channels["phase"] == 0) & (channels["t_s"] > RAMP_S)
+    # roll-up statistics after the drive's speed ramp (and the record interval that ends it); the
+    # start-up transient is reported apart
+    ramp_end = RAMP_S + sc.numerics.record_interval_s
+    up = (channels["phase"] == 0) & (channels["t_s"] > ramp_end + 1e-9)
     summary = summarize({k: v[up] for k, v in channels.items()})
-    start = channels["t_s"] <= RAMP_S
+    start = channels["t_s"] <= ramp_end + 1e-9
     summary["startup_max_torque_Nm"] = float(channels["torque_Nm"][start].max()) if start.any() else None
     summary.update({
         "sim_s": float(d.time),
