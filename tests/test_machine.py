@@ -141,3 +141,21 @@ def test_release_reverses_and_unwinds_holding_the_roll():
     assert np.mean(ch["torque_Nm"][after] * ch["shaft_speed_deg_s"][after]) < 0
     assert ch["torque_Nm"][after].mean() == pytest.approx(ch["torque_Nm"][up].mean(), rel=0.25)
     assert ch["rolled_length_m"][-1] <= 0.05 + 0.02
+
+
+def test_low_safety_factor_warns(tmp_path, capsys):
+    # a thin-walled shaft (66 x 65.6 mm) and a 2 % mismatch: the circulating torque drives the
+    # von Mises safety factor below the limit, and the CLI says so
+    from quiltroll import cli
+
+    sc = _double(drive={"speed_mismatch": 0.02}, shaft={"inner_diameter_m": 0.0656, "min_safety_factor": 5.0})
+    f = tmp_path / "thin.toml"
+    f.write_text(sc.dumps())
+    assert cli.main(["run", str(f), "--out", str(tmp_path / "o"), "--duration", "2", "--quiet"]) == 0
+    err = capsys.readouterr().err.replace("\n", " ")
+    assert "warning: shaft safety factor" in err and "below shaft.min_safety_factor" in err
+    import json
+
+    s = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert s["min_safety_factor"] < 5.0
+    assert any("below shaft.min_safety_factor = 5.0" in w for w in s["warnings"])

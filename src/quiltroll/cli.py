@@ -289,6 +289,8 @@ def _cmd_run(args) -> int:
         plots.save(plots.fig7_figure(res.channels, title="double-side machine: ends, motors, deviation"),
                    out / "fig7.png")
     s = res.summary
+    for w in s["warnings"][len(built.warnings):]:  # found during the run (e.g. shaft safety factor)
+        console.print(f"[yellow]warning:[/] {w}")
     if s["max_torque_Nm"] is not None:
         console.print(
             f"peak {s['max_torque_Nm']:.2f} N m at t = {s['t_at_max_s']:.1f} s (slope {s['slope_at_max_deg']:.1f} deg); "
