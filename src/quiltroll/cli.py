@@ -36,11 +36,16 @@ def _jobs(text: str) -> int:
     return v
 
 
-def _int_list(text: str) -> tuple[int, ...]:
+def _split(text: str, conv) -> tuple:
+    """Comma-separated values converted by ``conv``; () if any does not convert."""
     try:
-        vals = tuple(int(x) for x in text.split(","))
+        return tuple(conv(x) for x in text.split(","))
     except ValueError:
-        vals = ()
+        return ()
+
+
+def _int_list(text: str) -> tuple[int, ...]:
+    vals = _split(text, int)
     if not vals or min(vals) < 1:
         raise argparse.ArgumentTypeError(f"must be comma-separated integers >= 1; got {text!r}")
     return vals
@@ -99,10 +104,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _float_list(text: str) -> tuple[float, ...]:
-    try:
-        vals = tuple(float(x) for x in text.split(","))
-    except ValueError:
-        vals = ()
+    vals = _split(text, float)
     if not vals or not all(math.isfinite(v) and v >= 0 for v in vals):
         raise argparse.ArgumentTypeError(f"must be comma-separated times >= 0; got {text!r}")
     return vals
@@ -134,10 +136,7 @@ def _cmd_render(args) -> int:
 
 
 def _calibration(text: str) -> tuple[float, float, float]:
-    try:
-        vals = tuple(float(x) for x in text.split(","))
-    except ValueError:
-        vals = ()
+    vals = _split(text, float)
     if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
         raise argparse.ArgumentTypeError(f"must be three numbers I0_A,T_NM,I_A; got {text!r}")
     return vals
