@@ -154,8 +154,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
 
     def end_position(side):
         """Position (y, z), arc position u [m], slope [rad] and roof distance of a shaft end."""
-        kind, ref = b.ends[side]
-        yz = d.qpos[list(ref)] + b.shaft_center0 if kind == "qpos" else d.site_xpos[ref, 1:].copy()
+        yz = b.end_yz(d, side)
         u, _, slope, dist = b.profile.touch(yz)
         return yz, u, slope, dist
 

@@ -63,11 +63,7 @@ class Replay:
 
     def shaft_center(self, i: int) -> np.ndarray:
         """Shaft centre (y, z) [m] of saved state ``i`` (as the engine computes it)."""
-        d = self.data_at(i)
-        pts = []
-        for kind, ref in self.built.ends.values():
-            pts.append(d.qpos[list(ref)] + self.built.shaft_center0 if kind == "qpos" else d.site_xpos[ref, 1:])
-        return np.mean(pts, axis=0)
+        return self.built.center_yz(self.data_at(i))
 
 
 def _cameras(rep: Replay, d: mujoco.MjData) -> dict[str, mujoco.MjvCamera]:

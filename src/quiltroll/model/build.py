@@ -70,6 +70,15 @@ class Built:
     twist_dofs: list[int]
     bend_dofs: list[tuple[int, int]]
 
+    def end_yz(self, data: mujoco.MjData, side: str) -> np.ndarray:
+        """Position (y, z) [m] of a shaft end ("left"/"right"; "mid" in the single layout)."""
+        kind, ref = self.ends[side]
+        return data.qpos[list(ref)] + self.shaft_center0 if kind == "qpos" else data.site_xpos[ref, 1:].copy()
+
+    def center_yz(self, data: mujoco.MjData) -> np.ndarray:
+        """Shaft centre (y, z) [m]: the mean of its ends."""
+        return np.mean([self.end_yz(data, side) for side in self.ends], axis=0)
+
 
 def _walk_chain(profile: RoofProfile, offset_m: float, link_m: float, n_links: int) -> np.ndarray:
     """Joint points (n_links + 1, 2) on the roof's offset curve, spaced exactly ``link_m`` apart."""
