@@ -19,10 +19,6 @@ from quiltroll.errors import ScenarioError
 from quiltroll.model import Built, build
 from quiltroll.scenario import Scenario, load
 
-QUILT_RGB = np.array([0.80, 0.50, 0.175])
-"""Mean colour of the quilt fragments (the two shades of the checker pattern) [0-1]."""
-
-
 @dataclass
 class Replay:
     """A finished run: its scenario, model, saved states and channels."""
