@@ -2,11 +2,13 @@
 
 import math
 
+import mujoco
 import numpy as np
 import pytest
 
 from quiltroll import engine, machine, presets
 from quiltroll.model import build
+from quiltroll.model.build import frame_masses_kg
 from quiltroll.model.build import column_scales, shaft_joint_stiffness
 
 
@@ -73,7 +75,7 @@ def _double(**kw):
 
 @pytest.fixture(scope="module")
 def equal_motors():
-    return engine.simulate(_double(), duration_s=4.0)
+    return engine.simulate(_double(), duration_s=4.0, keep_states=True)
 
 
 def test_equal_motors_stay_level_and_share_the_load(equal_motors):
@@ -82,19 +84,68 @@ def test_equal_motors_stay_level_and_share_the_load(equal_motors):
     # uniform quilt, equal motors: the ends stay level within 0.05 deg of roof slope, 1/60 of the
     # paper's 3 deg (measured 0.036 deg, a transient at the end of the speed ramp; 0.012 deg after 1 s)
     assert np.abs(ch["deviation_deg"]).max() < 0.05
-    # the two motors share the load: mean torques within 1 % of each other after the start
-    on = ch["t_s"] > 1.0
-    assert ch["torque_left_Nm"][on].mean() == pytest.approx(ch["torque_right_Nm"][on].mean(), rel=0.01)
+    # the two motors share the load once the start-up transient (speed ramp, frames settling on
+    # their rails: ~2 s) is over. Within 10 %, not closer: the motors' slip curves are stiff
+    # (k_v = 14,000 N m s/rad), so a 0.3 N m difference is a 2e-5 rad/s difference of the two
+    # housings' pitch rates on their rails, 2 um of wheel-contact compliance over the window
+    # (measured 4.5 %; 0.6 % before the frames were bodies, when the motors reacted on the world)
+    on = ch["t_s"] > 2.0
+    assert ch["torque_left_Nm"][on].mean() == pytest.approx(ch["torque_right_Nm"][on].mean(), rel=0.10)
 
 
-def test_double_total_torque_matches_single_drive(equal_motors):
-    # the same quilt on the rigid single-drive shaft: mean torque after the start within 3 %
-    # (the double layout adds the motors' reflected rotor inertia, which only matters while
-    # accelerating, and a compliant shaft)
+LIGHT_FRAMES = {"mass_kg": 0.1, "wheel_mass_kg": 0.01}
+"""Frames of 0.1 kg a side (lighter ones, 1e-6 of the motors' reflected inertia, make the
+contact problem too ill-conditioned: 0.01 kg diverged at 0.2 s)."""
+
+
+def _towing_Nm(sc, ch, on):
+    """Hand value of the frames' towing torque: m_t g sin(alpha) r_c, r_c the roll's contact radius
+    (axis to roof: the lever radius plus half a thickness)."""
+    _, towed = frame_masses_kg(sc)
+    a = np.radians(ch["slope_deg"][on])
+    return np.mean(towed * 9.81 * np.sin(a) * (ch["roll_radius_m"][on] + 0.5 * sc.quilt.thickness_m))
+
+
+@pytest.fixture(scope="module")
+def light_frames():
+    return engine.simulate(_double(frame=LIGHT_FRAMES), duration_s=4.0).channels
+
+
+def test_double_total_torque_matches_single_drive(light_frames):
+    # the same quilt on the rigid single-drive shaft: mean torque after the start, less the light
+    # frames' towing (0.12 N m), within 3 % (the double layout adds the motors' reflected rotor
+    # inertia, which only matters while accelerating, and a compliant shaft)
     single = engine.simulate(_double().replace(machine={"layout": "single"}), duration_s=4.0).channels
-    dbl = equal_motors.channels
-    on = dbl["t_s"] > 1.0
-    assert dbl["torque_Nm"][on].mean() == pytest.approx(single["torque_Nm"][on].mean(), rel=0.03)
+    dbl = light_frames
+    on = dbl["t_s"] > 2.0
+    own = dbl["torque_Nm"][on].mean() - _towing_Nm(_double(frame=LIGHT_FRAMES), dbl, on)
+    assert own == pytest.approx(single["torque_Nm"][on].mean(), rel=0.03)
+
+
+def test_frames_ride_their_rails_and_are_towed(equal_motors, light_frames):
+    # the default frames (4 kg a side, 4 wheels of 0.1 kg): the shaft pulls their weight's slope
+    # component up the track; the extra torque over light frames is m_t g sin(alpha) r_c
+    # (measured 3.96 vs 4.03 N m by hand against frames of 0.01 kg)
+    ch = equal_motors.channels
+    on = ch["t_s"] > 2.0
+    _, towed = frame_masses_kg(_double())
+    assert towed == pytest.approx(2 * (0.95 * 4.0 + 4 * 0.1))
+    expected = _towing_Nm(_double(), ch, on) - _towing_Nm(_double(frame=LIGHT_FRAMES), light_frames, on)
+    extra = ch["torque_Nm"][on].mean() - light_frames["torque_Nm"][on].mean()
+    assert extra == pytest.approx(expected, rel=0.05)
+    # the wheels clamp the rail: no wheel sinks into it by more than the contact softness allows
+    b = build(_double())
+    m = b.model
+    d = mujoco.MjData(m)
+    d.qpos[:] = equal_motors.states["qpos"][-1]
+    mujoco.mj_forward(m, d)
+    wheel = np.array([m.geom(f"wheel_{s}_{k}").id for s in ("left", "right") for k in range(4)])
+    gap = [c.dist for c in d.contact[: d.ncon] if c.geom1 in wheel or c.geom2 in wheel]
+    assert gap and min(gap) > -1.0e-3
+    # and they hold the housing upright: it turns with the track's slope, not with the shaft
+    frame = m.body("frame_left").id
+    up = d.xmat[frame].reshape(3, 3)[1:, 1]
+    assert math.degrees(math.atan2(up[1], up[0])) == pytest.approx(ch["slope_left_deg"][-1], abs=1.0)
 
 
 def test_speed_mismatch_makes_a_circulating_torque_of_kv_dw():
@@ -102,16 +153,18 @@ def test_speed_mismatch_makes_a_circulating_torque_of_kv_dw():
     # the mismatch becomes a circulating torque T_left - T_right = kv * m * omega (linear slip)
     m = 0.02
     sc = _double(drive={"speed_mismatch": m})
-    res = engine.simulate(sc, duration_s=3.0)
+    res = engine.simulate(sc, duration_s=4.0)
     ch = res.channels
-    on = ch["t_s"] > 2.0
+    # after the start: the circulating torque builds up in ~3 s while the frames take up the
+    # play of their wheels (measured 85.7 N m over 2-3 s, 82.1 over 3-4 s and 82.0 over 5-6 s)
+    on = ch["t_s"] > 3.0
     mot = machine.GearMotor.from_rating(120.0, 0.5, math.radians(16.8), 0.05, 2.5)
     expected = mot.slope_Nms_rad * m * math.radians(16.8)  # 81.9 N m
     diff = (ch["torque_left_Nm"] - ch["torque_right_Nm"])[on].mean()
     assert diff == pytest.approx(expected, rel=0.03)
     # and the ends stay level: the twist carrying it (82 N m / 2e4 N m/rad = 4 mrad over the shaft)
     # moves one end by ~0.2 mm of roll travel, 0.004 deg of slope; bound 0.01 deg once the start-up
-    # transient (0.057 deg at the end of the speed ramp, decaying over ~1.5 s) is over (measured 0.0018)
+    # transient (0.057 deg at the end of the speed ramp, decaying over ~1.5 s) is over (measured 0.0069)
     assert np.abs(ch["deviation_deg"][on]).max() < 0.01
     assert res.summary["max_torsion_Nm"] > 0.5 * expected
 
@@ -119,7 +172,12 @@ def test_speed_mismatch_makes_a_circulating_torque_of_kv_dw():
 def test_double_layout_model_is_in_the_tree_with_both_drives():
     b = build(_double())
     assert set(b.drives) == {"left", "right"}
-    assert b.model.neq == 4  # only the quilt's ties to the shaft
+    assert b.model.neq == 4  # only the quilt's ties to the shaft: frames and wheels are in the tree
+    for side in ("left", "right"):
+        m = b.model
+        assert m.joint(f"motor_{side}").type == mujoco.mjtJoint.mjJNT_HINGE
+        assert m.joint(f"lift_{side}").type == mujoco.mjtJoint.mjJNT_SLIDE
+        assert m.body_parentid[m.body(f"frame_{side}").id] == m.body(f"housing_{side}").id
     assert b.dt_s == pytest.approx(0.002)
 
 

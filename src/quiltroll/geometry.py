@@ -233,3 +233,31 @@ def build_profile(greenhouse, base_dir: str | Path = ".") -> RoofProfile:
         return arc_profile(gh.span_m, gh.ridge_height_m, math.radians(gh.ridge_slope_deg), gh.apron_m)
     path = Path(base_dir, gh.profile_csv)
     return points_profile(read_points_csv(path), gh.apron_m)
+
+
+def offset_path(profile: RoofProfile, offset_m: float, step_m: float, extend_m: float = 0.0) -> np.ndarray:
+    """A track at ``offset_m`` [m] above the profile: points ``(y, z)`` [m] from the ridge to the
+    apron's end (or the foot), about ``step_m`` [m] apart.
+
+    The offset of a convex profile is smooth: the kink at the foot becomes an arc of radius
+    ``offset_m`` about the foot. ``extend_m`` [m] continues the track straight past the ridge.
+    """
+    n_roof = max(2, int(math.ceil(profile.roof_length_m / step_m)) + 1)
+    u = np.linspace(0.0, profile.roof_length_m, n_roof)
+    roof = profile.point(u) + offset_m * profile.normal(u)
+    parts = []
+    if extend_m > 0:
+        t = -profile.downhill(0.0)  # uphill tangent at the ridge
+        s = np.linspace(extend_m, 0.0, max(2, int(math.ceil(extend_m / step_m)) + 1))[:-1]
+        parts.append(roof[0] + s[:, None] * t)
+    parts.append(roof)
+    if profile.apron_m > 0:
+        foot = profile.point(profile.roof_length_m)
+        a_foot = profile.foot_slope_rad
+        n_arc = max(2, int(math.ceil(offset_m * a_foot / step_m)) + 1)
+        a = np.linspace(a_foot, 0.0, n_arc)[1:]
+        parts.append(foot + offset_m * np.column_stack([-np.sin(a), np.cos(a)]))
+        n_ap = max(2, int(math.ceil(profile.apron_m / step_m)) + 1)
+        s = np.linspace(0.0, profile.apron_m, n_ap)[1:]
+        parts.append(np.column_stack([foot[0] - s, np.full_like(s, foot[1] + offset_m)]))
+    return np.vstack(parts)

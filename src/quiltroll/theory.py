@@ -43,27 +43,40 @@ def roll_weight_N(rolled_m, width_m: float, areal_density_kg_m2: float, shaft_ma
 
 
 def drive_torque_Nm(rolled_m, slope_rad, *, width_m: float, areal_density_kg_m2: float,
-                    shaft_mass_kg: float, shaft_radius_m: float, thickness_m: float, k: float):
-    """Quasi-static total drive torque, Eq. (13) [N m].
+                    shaft_mass_kg: float, shaft_radius_m: float, thickness_m: float, k: float,
+                    towed_mass_kg: float = 0.0):
+    """Quasi-static total drive torque, Eq. (13) [N m], plus the frames the shaft tows.
 
-    .. math:: M = (L S \\rho g + G_0)\\,(r_0^2 + S\\delta/\\pi)^{1/2}\\,(k\\cos\\alpha + \\sin\\alpha)
+    .. math:: M = \\left[(L S \\rho g + G_0)(k\\cos\\alpha + \\sin\\alpha) + G_t \\sin\\alpha\\right]
+              (r_0^2 + S\\delta/\\pi)^{1/2}
 
     Parameters: ``rolled_m`` S [m]; ``slope_rad`` roof slope at the roll's contact [rad];
     ``width_m`` quilt width along the shaft (the paper's greenhouse length L) [m];
     ``areal_density_kg_m2`` [kg/m^2]; ``shaft_mass_kg`` [kg]; ``shaft_radius_m`` r0 [m];
-    ``thickness_m`` delta [m]; ``k`` rolling-resistance ratio d/r [-].
+    ``thickness_m`` delta [m]; ``k`` rolling-resistance ratio d/r [-]; ``towed_mass_kg`` [kg]:
+    mounting frames on wheels along the roof that the shaft pulls up (the double layout; the
+    paper's theory has none): their weight's component along the slope, ``G_t`` [N], at the
+    same lever (their wheels roll on rails, so no rolling resistance of the quilt).
     """
     g = roll_weight_N(rolled_m, width_m, areal_density_kg_m2, shaft_mass_kg)
     r = spiral_radius_m(rolled_m, shaft_radius_m, thickness_m)
     a = np.asarray(slope_rad)
-    return g * r * (k * np.cos(a) + np.sin(a))
+    return r * (g * (k * np.cos(a) + np.sin(a)) + towed_mass_kg * G_M_S2 * np.sin(a))
 
 
 def scenario_parameters(sc) -> dict:
-    """Keyword arguments of :func:`drive_torque_Nm` taken from a scenario, without ``k``."""
+    """Keyword arguments of :func:`drive_torque_Nm` taken from a scenario, without ``k``.
+
+    In the double layout the motors' flanges hang on the shaft (added to ``G0``) and the
+    frames on their wheels are towed (``towed_mass_kg``)."""
     q, sh = sc.quilt, sc.shaft
-    return dict(width_m=q.width_m, areal_density_kg_m2=q.areal_density_kg_m2, shaft_mass_kg=sh.mass_kg,
-                shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m)
+    hung, towed = 0.0, 0.0
+    if sc.machine.layout == "double":
+        from quiltroll.model.build import frame_masses_kg
+
+        hung, towed = frame_masses_kg(sc)
+    return dict(width_m=q.width_m, areal_density_kg_m2=q.areal_density_kg_m2, shaft_mass_kg=sh.mass_kg + hung,
+                shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m, towed_mass_kg=towed)
 
 
 def theory_curve(sc, n: int = 400) -> dict[str, np.ndarray]:

@@ -22,7 +22,7 @@ import mujoco
 import numpy as np
 
 from quiltroll.bushing import BushingSet, stiffness_diagonal
-from quiltroll.geometry import RoofProfile, build_profile
+from quiltroll.geometry import RoofProfile, build_profile, offset_path
 from quiltroll.scenario import AUTO, Scenario
 
 GAP_M = 1.0e-3
@@ -38,6 +38,27 @@ DT_SAFETY = 0.5
 # Collision bits: world (roof, ground), shaft, even columns, odd columns. Neighbouring columns
 # never collide (they are joined by bushings); columns two apart are a full width apart.
 _WORLD, _SHAFT, _EVEN, _ODD = 1, 2, 4, 8
+# wheels of the double layout's frames, and their rails (they touch nothing else)
+_WHEEL, _RAIL = 16, 32
+
+RAIL_SEGMENT_M = 0.02
+"""Length [m] of the rails' box segments (0.4 deg of slope each on the 1:5 arc)."""
+
+RAIL_EXTEND_M = 0.1
+"""Rail continued straight past the ridge [m]."""
+
+RAIL_WIDTH_M = 0.03
+"""Width of rail and wheels [m] (no effect on the dynamics)."""
+
+HOUSING_MASS_FRACTION = 0.05
+"""Share of ``frame.mass_kg`` that hangs on the shaft end (coupling and flange of the motor);
+the rest (frame and motor body) rides on the track."""
+
+WHEELS_PER_FRAME = 4
+"""Two stations of a wheel above and a wheel below the rail."""
+
+WHEEL_DROP_M = 5.0e-5
+"""Gap [m] between the upper wheels and the rail at t = 0 (the frame settles onto the rail)."""
 
 
 @dataclass
@@ -186,35 +207,36 @@ def shaft_joint_stiffness(sc: Scenario) -> tuple[float, float]:
     return sh.shear_modulus_Pa * sec.polar_moment_m4 / seg, sh.youngs_modulus_Pa * sec.second_moment_m4 / seg
 
 
-def _add_rotor(body, side: str, pos, sc: Scenario) -> None:
-    """The motor rotor's inertia reflected through the gearbox, J ratio^2, on the shaft end (no joint)."""
-    j = sc.motor.rotor_inertia_kgm2 * sc.motor.gear_ratio**2
-    if j > 0:
-        rotor = body.add_body(name=f"rotor_{side}", pos=pos)
-        rotor.explicitinertial = True
-        rotor.mass = 1e-3
-        rotor.inertia = [j, 0.5 * j, 0.5 * j]  # a thin disk about its axis: the smallest valid transverse inertia
+def frame_masses_kg(sc: Scenario) -> tuple[float, float]:
+    """Masses [kg] of both sides' frames: ``(hung on the shaft ends, towed on the rails)``."""
+    fr = sc.frame
+    hung = HOUSING_MASS_FRACTION * fr.mass_kg
+    return 2 * hung, 2 * (fr.mass_kg - hung + WHEELS_PER_FRAME * fr.wheel_mass_kg)
 
 
-def _add_double_machine(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, solref: list[float]) -> None:
-    """Two motors at the shaft's ends and a compliant shaft of segments (``machine.layout = "double"``).
+def _add_double_machine(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, u0: float, center0: np.ndarray,
+                        solref: list[float]) -> None:
+    """Two motors on track-guided frames and a compliant shaft of segments (``machine.layout = "double"``).
 
-    Tree: ``shaft_s00`` (slides y, z; hinges about x, y, z: the shaft floats, its ends guided in
-    the gable planes) -> ``shaft_sNN`` (``twist_NN``, ``bend_y_NN``, ``bend_z_NN`` with the tube's
-    stiffness). Each motor (``drive_left`` at site ``end_left``, ``drive_right`` at ``end_right``)
-    turns its shaft end about the shaft axis against its mounting frame, which the track keeps
-    upright: the motor's reaction goes to the track, and the frame's weight is carried by the
-    track's wheels, not by the shaft. The rotor's inertia reflected through the gearbox sits on
-    each shaft end (``rotor_left``, ``rotor_right``). Both sides are built alike. The frames and
-    wheels are not bodies (see docs/machine.md).
+    Tree: ``shaft_s00`` (slides y, z; hinges about x, y, z: the shaft floats on the quilt) ->
+    ``shaft_sNN`` (``twist_NN``, ``bend_y_NN``, ``bend_z_NN`` with the tube's stiffness). At each
+    end (site ``end_left`` on the first segment, ``end_right`` on the last) a motor housing
+    ``housing_<side>`` turns on the shaft end (hinge ``motor_<side>``: Table 1's shaft-motor
+    revolute, driven by the gear motor ``drive_<side>``), and slides normal to the track on its
+    mounting frame ``frame_<side>`` (slide ``lift_<side>``: the roll's radius grows). The frame
+    runs on four wheels ``wheel_<side>_<k>`` (motor-wheel revolutes), two stations of a wheel above
+    and a wheel below the rail, which clamp the rail: the wheel-track contacts take the motor's
+    reaction torque and the frame's weight normal to the track; the shaft tows the frame along
+    it. The rails ``rail_<side>_NNN`` are box segments along the roof at ``frame.rail_offset_m``.
     """
-    sh = sc.shaft
+    sh, fr = sc.shaft, sc.frame
     n, seg = _shaft_segments(sc)
     half = 0.5 * sc.greenhouse.length_m
     k_t, k_b = shaft_joint_stiffness(sc)
     hinge, slide = mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE
     quat_x = [math.sqrt(0.5), 0, math.sqrt(0.5), 0]
     parent = spec.worldbody
+    ends = {}
     for i in range(n):
         pos = [-half, center0[0], center0[1]] if i == 0 else [seg, 0, 0]
         body = parent.add_body(name=f"shaft_s{i:02d}", pos=pos)
@@ -225,14 +247,14 @@ def _add_double_machine(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, 
             body.add_joint(name="shaft_pitch", type=hinge, axis=[0, 1, 0])
             body.add_joint(name="shaft_yaw", type=hinge, axis=[0, 0, 1])
             body.add_site(name="end_left", pos=[0, 0, 0], size=[0.005, 0, 0])
-            _add_rotor(body, "left", [0, 0, 0], sc)
+            ends["left"] = (body, [0.0, 0.0, 0.0])
         else:
             body.add_joint(name=f"twist_{i:02d}", type=hinge, axis=[1, 0, 0], stiffness=k_t, damping=k_t * SHAFT_DAMP_S)
             body.add_joint(name=f"bend_y_{i:02d}", type=hinge, axis=[0, 1, 0], stiffness=k_b, damping=k_b * SHAFT_DAMP_S)
             body.add_joint(name=f"bend_z_{i:02d}", type=hinge, axis=[0, 0, 1], stiffness=k_b, damping=k_b * SHAFT_DAMP_S)
         if i == n - 1:
             body.add_site(name="end_right", pos=[seg, 0, 0], size=[0.005, 0, 0])
-            _add_rotor(body, "right", [seg, 0, 0], sc)
+            ends["right"] = (body, [seg, 0.0, 0.0])
         body.add_geom(name=f"shaft_geom_{i:02d}", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
                       size=[sh.radius_m, 0.5 * seg, 0], pos=[0.5 * seg, 0, 0], quat=quat_x, mass=sh.mass_kg / n,
                       contype=_SHAFT, conaffinity=_WORLD | _EVEN | _ODD, priority=1,
@@ -243,10 +265,47 @@ def _add_double_machine(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, 
 
     motor = GearMotor.from_rating(sc.motor.rated_power_W, sc.motor.efficiency, math.radians(sc.drive.speed_deg_s),
                                   sc.motor.rated_slip, sc.motor.breakdown_factor)
-    for side in ("left", "right"):
-        # torque about -x (the winding sense), so that force, velocity and command are winding-positive
-        act = spec.add_actuator(name=f"drive_{side}", target=f"end_{side}", trntype=mujoco.mjtTrn.mjTRN_SITE)
-        act.gear = [0, 0, 0, -1, 0, 0]
+    # frame axes at the start: x along the shaft, y up the track, z its outward normal
+    up = -profile.downhill(u0)
+    nrm = profile.normal(u0)
+    quat = _quat(np.column_stack([[1.0, 0, 0], [0, up[0], up[1]], [0, nrm[0], nrm[1]]]))
+    lift0 = fr.rail_offset_m - float(profile.project(center0)[1])
+    r_w, t_r = fr.wheel_radius_m, fr.rail_thickness_m
+    track = offset_path(profile, fr.rail_offset_m, RAIL_SEGMENT_M, extend_m=RAIL_EXTEND_M)
+    for side, sign in (("left", -1.0), ("right", 1.0)):
+        body, pos = ends[side]
+        housing = body.add_body(name=f"housing_{side}", pos=pos, quat=quat)
+        # the rotor's inertia reflected through the gearbox, J ratio^2, is the armature of the
+        # motor's joint: it acts on the relative turn of shaft and housing, as a geared rotor does
+        housing.add_joint(name=f"motor_{side}", type=hinge, axis=[1, 0, 0],
+                          armature=sc.motor.rotor_inertia_kgm2 * sc.motor.gear_ratio**2)
+        housing.add_geom(name=f"housing_geom_{side}", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                         size=[1.2 * sh.radius_m, 0.5 * fr.rail_gap_m, 0], pos=[0.5 * sign * fr.rail_gap_m, 0, 0],
+                         quat=quat_x, mass=HOUSING_MASS_FRACTION * fr.mass_kg, contype=0, conaffinity=0, rgba=[0.2, 0.3, 0.6, 1])
+        frame = housing.add_body(name=f"frame_{side}", pos=[sign * fr.rail_gap_m, 0, lift0])
+        frame.add_joint(name=f"lift_{side}", type=slide, axis=[0, 0, 1])
+        frame.add_geom(name=f"frame_geom_{side}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                       size=[0.01, 0.5 * fr.wheelbase_m + r_w, 0.5 * t_r + 2 * r_w], pos=[sign * 0.03, 0, 0],
+                       mass=(1 - HOUSING_MASS_FRACTION) * fr.mass_kg, contype=0, conaffinity=0, rgba=[0.2, 0.3, 0.6, 1])
+        k = 0
+        for y_w in (-0.5 * fr.wheelbase_m, 0.5 * fr.wheelbase_m):
+            for z_w in (0.5 * t_r + r_w + WHEEL_DROP_M, -(0.5 * t_r + r_w + fr.wheel_clearance_m)):
+                # a free-rolling wheel on a revolute: a frictionless contact (condim 1) carries its
+                # normal load and nothing along the rail (the wheels' own inertia is neglected)
+                frame.add_geom(name=f"wheel_{side}_{k}", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                               size=[r_w, 0.5 * RAIL_WIDTH_M, 0], pos=[0, y_w, z_w], quat=quat_x,
+                               mass=fr.wheel_mass_kg, contype=_WHEEL, conaffinity=_RAIL, condim=1,
+                               solref=solref, rgba=[0.15, 0.15, 0.15, 1])
+                k += 1
+        x_rail = sign * (half + fr.rail_gap_m)
+        for j, (a, b) in enumerate(zip(track[:-1], track[1:])):
+            ln = float(np.hypot(*(b - a)))
+            spec.worldbody.add_geom(name=f"rail_{side}_{j:03d}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                                    size=[0.5 * RAIL_WIDTH_M, 0.5 * ln, 0.5 * t_r],
+                                    pos=[x_rail, *(0.5 * (a + b))], quat=_quat(_frame(b - a)),
+                                    contype=_RAIL, conaffinity=_WHEEL, condim=1, solref=solref, rgba=[0.4, 0.4, 0.45, 1])
+        act = spec.add_actuator(name=f"drive_{side}", target=f"motor_{side}", trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        # housing about +x relative to the shaft: force and velocity winding-positive
         act.set_to_velocity(kv=motor.slope_Nms_rad)
         act.forcelimited = True
         act.forcerange = [-motor.max_torque_Nm, motor.max_torque_Nm]
@@ -255,14 +314,14 @@ def _add_double_machine(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, 
 def column_scales(q) -> tuple[np.ndarray, np.ndarray]:
     """Thickness and density multipliers of each column: linear across the width, from
     ``1 + g/2`` at the left (-x) column to ``1 - g/2`` at the right, g the quilt's gradients."""
-    x = (np.arange(q.columns) + 0.5) / q.columns - 0.5  # -0.5 .. 0.5 across the width
+    x = (np.arange(q.n_columns) + 0.5) / q.n_columns - 0.5  # -0.5 .. 0.5 across the width
     return 1.0 - q.thickness_gradient * x, 1.0 - q.density_gradient * x
 
 
 def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: list[float]) -> np.ndarray:
     """Fragment columns: chains hanging from the ridge, each tied to the shaft. Returns names (rows, cols)."""
     q = sc.quilt
-    nr, nc = q.rows, q.columns
+    nr, nc = q.rows, q.n_columns
     ly, lx = q.row_length_m, q.column_width_m
     h_scale, rho_scale = column_scales(q)
     names = np.empty((nr, nc), dtype=object)
@@ -326,7 +385,7 @@ def _bushings(model: mujoco.MjModel, sc: Scenario, frag_body: np.ndarray) -> Bus
     inertia = frag_mass / 12.0 * np.array([[ly**2 + h**2, lx**2 + h**2, lx**2 + ly**2]])
     # Effective inverse mass of each coordinate: both fragments, each shared by up to 2 bushings
     # (mass splitting), with the lever arm of the shear forces applied at the midpoint.
-    share = 2.0 if q.columns > 2 else 1.0
+    share = 2.0 if q.n_columns > 2 else 1.0
     w = np.empty((len(bi), 6))
     w[:, 0] = 2 * share * inv_m
     w[:, 1] = 2 * share * (inv_m + lx**2 / inertia[:, 2])
@@ -392,7 +451,7 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     u_end0 = float(profile.project(end)[0])
     center0 = end + (0.5 * h_max + GAP_M + sc.shaft.radius_m) * profile.normal(u_end0)
     if double:
-        _add_double_machine(spec, sc, center0, solref)  # first in the tree
+        _add_double_machine(spec, sc, profile, u_end0, center0, solref)  # first in the tree
     else:
         _add_shaft(spec, sc, center0, solref)
     names = _add_quilt(spec, sc, profile, solref)
@@ -413,7 +472,7 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
 
     if double:
         ends = {side: ("site", model.site(f"end_{side}").id) for side in ("left", "right")}
-        drives = {side: (model.actuator(f"drive_{side}").id, None, 1.0) for side in ("left", "right")}
+        drives = {side: (model.actuator(f"drive_{side}").id, dadr(f"motor_{side}"), 1.0) for side in ("left", "right")}
         n_seg = sc.machine.shaft_segments
         twist = [dadr(f"twist_{i:02d}") for i in range(1, n_seg)]
         bend = [(dadr(f"bend_y_{i:02d}"), dadr(f"bend_z_{i:02d}")) for i in range(1, n_seg)]
