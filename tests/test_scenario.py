@@ -94,3 +94,14 @@ def test_cli_bad_duration_exit_2(tmp_path, capsys):
 def test_cli_theory_writes_outputs(tmp_path, capsys):
     assert cli.main(["theory", "--out", str(tmp_path)]) == 0
     assert {p.name for p in tmp_path.iterdir()} == {"theory.csv", "theory.png", "scenario.toml"}
+
+
+def test_reduced_grid_needs_a_symmetric_case():
+    from quiltroll.errors import ScenarioError
+
+    sc = presets.default().replace(quilt={"grid": "reduced"})
+    assert sc.quilt.n_columns == 1 and sc.quilt.column_width_m == sc.quilt.width_m
+    with pytest.raises(ScenarioError, match="quilt.thickness_gradient"):
+        sc.replace(quilt={"thickness_gradient": 0.2})
+    with pytest.raises(ScenarioError, match="drive.speed_mismatch"):
+        sc.replace(machine={"layout": "double"}, drive={"speed_mismatch": 0.02})

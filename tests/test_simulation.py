@@ -43,12 +43,17 @@ def test_no_interpenetration(small_grid_run):
     assert small_grid_run.channels["max_penetration_m"].max() < 0.2 * 0.015
 
 
-def test_symmetric_grid_equals_single_column(small_grid_run):
-    # uniform quilt and drive across the width: 3 columns carry the same load as 1 column of full
-    # width; the mean torque agrees to 0.5 % (measured 0.01 %), instants within 5 % of the peak
-    one = engine.simulate(_roof_only(columns=1), duration_s=12.0)
+def test_reduced_model_equals_the_full_grid(small_grid_run):
+    # uniform quilt and drive across the width: the reduced model (quilt.grid = "reduced", one
+    # column of full width) carries the same load as the 3-column grid. Issue 6's bound: peak and
+    # mean torque within 2 % (the mean agrees to 0.5 %, measured 0.01 %); instants within 5 % of
+    # the peak
+    sc = _roof_only(columns=3, grid="reduced")
+    one = engine.simulate(sc, duration_s=12.0)
+    assert one.summary["fragments"] == 35
     a, b = small_grid_run.channels["torque_Nm"], one.channels["torque_Nm"]
     assert a.mean() == pytest.approx(b.mean(), rel=5e-3)
+    assert a.max() == pytest.approx(b.max(), rel=0.02)
     assert np.abs(a - b).max() < 0.05 * b.max()
 
 

@@ -24,13 +24,28 @@ def _tiny(**quilt):
     return presets.default().replace(quilt={"columns": 1, **quilt})
 
 
-def test_runner_serial_equals_parallel():
+def test_runner_serial_equals_parallel_equals_dask():
+    # the same sweep serially, on a 2-worker process pool and on a local Dask cluster (2 worker
+    # processes, started here): bit-identical channels
+    distributed = pytest.importorskip("distributed")
     scs = {"a": _tiny(), "b": _tiny(thickness_m=0.02), "c": _tiny(length_m=2.0)}
     serial = studies.run_many(scs, jobs=1, duration_s=3.0)
     parallel = studies.run_many(scs, jobs=2, duration_s=3.0)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        dask = studies.run_many(scs, duration_s=3.0, scheduler=cluster.scheduler_address)
     for name in scs:
         for ch, v in serial[name].channels.items():
             np.testing.assert_array_equal(v, parallel[name].channels[ch], err_msg=f"{name}:{ch}")
+            np.testing.assert_array_equal(v, dask[name].channels[ch], err_msg=f"dask {name}:{ch}")
+
+
+def test_unreachable_scheduler_is_a_clear_error():
+    pytest.importorskip("distributed")
+    from quiltroll.errors import ScenarioError
+
+    with pytest.raises(ScenarioError, match="--scheduler"):
+        studies.run_many({"a": _tiny()}, duration_s=0.1, scheduler="tcp://127.0.0.1:9")
 
 
 def test_runner_runs_identical_scenarios_once():

@@ -75,6 +75,11 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--out", help="output directory (default: runs/study-NAME)")
     st.add_argument("--jobs", type=_jobs, default=os.cpu_count() or 1, help="parallel workers (default: all cores)")
     st.add_argument("--duration", type=_positive, help="simulated time per case [s] (default: until wound)")
+    st.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run the cases on a Dask cluster (scheduler address, e.g. tcp://host:8786) instead of --jobs")
+    st.add_argument("--grid", choices=["reduced", "full"], default="reduced",
+                    help="table2: quilt grid of every case (default: reduced, one column of full width; "
+                         "the cases are symmetric across the width)")
     st.add_argument("--rows", type=_int_list, default=(35, 70, 140), help="convergence: rows per column (35,70,140)")
     st.add_argument("--dt", type=_dt_list, default=("auto", 0.001), help="convergence: time steps [s] (auto,0.001)")
     st.add_argument("--columns", type=_int_list, default=(1,),
@@ -320,7 +325,8 @@ def _cmd_study(args) -> int:
     base = scenario.load(args.scenario)
     out = Path(args.out or f"runs/study-{args.name}")
     if args.name == "table2":
-        res = studies.table2(out, base, jobs=args.jobs, duration_s=args.duration)
+        res = studies.table2(out, base.replace(quilt={"grid": args.grid}), jobs=args.jobs, duration_s=args.duration,
+                             scheduler=args.scheduler)
         for f in res.findings:
             print(f"{f['study']:9s} {f['measure']:15s} {f['claim']}: {'holds' if f['holds'] else 'does NOT hold'} "
                   f"({f['value_Nm']:.2f} vs {f['other_Nm']:.2f} N m)")
@@ -332,7 +338,7 @@ def _cmd_study(args) -> int:
             for dt in args.dt:
                 base.replace(quilt={"rows": r}, numerics={"timestep_s": dt})
         res = studies.convergence(out, base, rows=args.rows, timesteps=args.dt, jobs=args.jobs,
-                                  duration_s=args.duration)
+                                  duration_s=args.duration, scheduler=args.scheduler)
     print(res.table.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
     print(f"{args.name} study: {len(res.results)} cases in {res.wall_s:.0f} s wall -> {res.report_path}")
     return 0

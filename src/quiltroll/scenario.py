@@ -65,7 +65,10 @@ class Quilt:
     ``width_m`` along the shaft [m]; ``length_m`` down the roof [m]; ``thickness_m`` [m];
     ``density_kg_m3`` bulk density [kg/m^3] (areal density = density x thickness);
     ``youngs_modulus_Pa``, ``poisson_ratio`` for Eq. 2; ``rows`` fragments down the roof per
-    column; ``columns`` fragment columns across the width; ``stiffness_model`` see
+    column; ``columns`` fragment columns across the width; ``grid`` "full" (``columns`` columns) or
+    "reduced": one column carrying the full width (its mass, inertia and contact), which gives
+    the full grid's torque curve when quilt and drive are symmetric across the width (allowed only
+    then; ``columns`` is ignored); ``stiffness_model`` see
     :mod:`quiltroll.bushing`; ``bushing_damping_s`` beta in C = beta K [s];
     ``hinge_damping_Nms`` damping of the revolute joints [N m s/rad]; ``thickness_gradient`` and
     ``density_gradient`` [-]: a non-uniform quilt, each varying linearly across the width from
@@ -80,6 +83,7 @@ class Quilt:
     poisson_ratio: float = _f(-1, 0.5, lo_open=True, hi_open=True)
     rows: int = _i(2, 2000)
     columns: int = _i(1, 500)
+    grid: str = _c("full", "reduced")
     stiffness_model: str = _c("rectangular", "circular", "paper")
     bushing_damping_s: float = _f(0, 1, lo_open=False)
     hinge_damping_Nms: float = _f(0, 100, lo_open=False)
@@ -97,9 +101,14 @@ class Quilt:
         return self.length_m / self.rows
 
     @property
+    def n_columns(self) -> int:
+        """Columns actually built: ``columns``, or 1 for the reduced model."""
+        return 1 if self.grid == "reduced" else self.columns
+
+    @property
     def column_width_m(self) -> float:
         """Fragment extent along the shaft [m]."""
-        return self.width_m / self.columns
+        return self.width_m / self.n_columns
 
 
 @dataclass(frozen=True)
@@ -175,6 +184,29 @@ class Motor:
 
 
 @dataclass(frozen=True)
+class Frame:
+    """Motor mounting frames, wheels and tracks of the double layout (Table 1, Fig. 4).
+
+    Each side: a carriage of ``mass_kg`` [kg] (frame plus motor) with two wheel stations
+    ``wheelbase_m`` [m] apart along the track, each a wheel above and below the rail (radius
+    ``wheel_radius_m`` [m], mass ``wheel_mass_kg`` [kg], on revolute joints), that clamp a rail of
+    ``rail_thickness_m`` [m] with ``wheel_clearance_m`` [m] play. The rail follows the roof at
+    ``rail_offset_m`` [m] (centre line above the surface), ``rail_gap_m`` [m] beyond the shaft's
+    end. The motor housing turns on the shaft end and slides on the carriage normal to the track
+    (the roll grows), so the track takes the motor's reaction and the carriage's weight.
+    """
+
+    mass_kg: float = _f(0, 1e4)
+    wheel_radius_m: float = _f(0, 1)
+    wheel_mass_kg: float = _f(0, 100)
+    wheelbase_m: float = _f(0, 10)
+    rail_offset_m: float = _f(0, 10)
+    rail_thickness_m: float = _f(0, 1)
+    rail_gap_m: float = _f(0, 10)
+    wheel_clearance_m: float = _f(0, 0.1, lo_open=False)
+
+
+@dataclass(frozen=True)
 class Control:
     """Synchronisation of the double layout: PI on the position deviation of the two ends.
 
@@ -193,12 +225,13 @@ class Control:
 
 @dataclass(frozen=True)
 class Contact:
-    """Coulomb friction coefficients [-] and MuJoCo contact softness (``timeconst_s`` [s],
+    """Coulomb friction coefficients [-] (``friction_rail``: frame wheels on their rails) and MuJoCo contact softness (``timeconst_s`` [s],
     ``dampratio`` [-] of ``solref``)."""
 
     friction_roof: float = _f(0, 5, lo_open=False)
     friction_shaft: float = _f(0, 5, lo_open=False)
     friction_quilt: float = _f(0, 5, lo_open=False)
+    friction_rail: float = _f(0, 5, lo_open=False)
     timeconst_s: float = _f(0, 1)
     dampratio: float = _f(0, 10)
 
@@ -231,7 +264,7 @@ class Theory:
 
 SECTIONS: dict[str, type] = {
     "greenhouse": Greenhouse, "quilt": Quilt, "shaft": Shaft, "drive": Drive, "machine": Machine,
-    "motor": Motor, "control": Control, "contact": Contact, "numerics": Numerics, "theory": Theory,
+    "motor": Motor, "frame": Frame, "control": Control, "contact": Contact, "numerics": Numerics, "theory": Theory,
 }
 
 
@@ -245,6 +278,7 @@ class Scenario:
     drive: Drive
     machine: Machine
     motor: Motor
+    frame: Frame
     control: Control
     contact: Contact
     numerics: Numerics
@@ -359,6 +393,14 @@ def _check_consistency(sc: Scenario) -> None:
                                           f"at least as long as the quilt is thick; got {q.rows}")
     if sc.shaft.inner_diameter_m >= sc.shaft.diameter_m:
         raise ScenarioError("shaft.inner_diameter_m", f"must be in [0, {sc.shaft.diameter_m}) (shaft.diameter_m)")
+    if q.grid == "reduced":
+        asym = [(f"quilt.{k}", getattr(q, k)) for k in ("thickness_gradient", "density_gradient")]
+        if sc.machine.layout == "double":
+            asym.append(("drive.speed_mismatch", sc.drive.speed_mismatch))
+        for where, value in asym:
+            if value != 0:
+                raise ScenarioError(where, f'must be 0 with quilt.grid = "reduced" (one column cannot carry '
+                                           f'left-right differences; use grid = "full"); got {value}')
     if sc.numerics.stop_margin_m >= q.length_m:
         raise ScenarioError("numerics.stop_margin_m", f"must be in [0, {q.length_m}) (quilt.length_m)")
 

@@ -17,6 +17,7 @@ import pandas as pd
 from quiltroll import plots, report, theory
 from quiltroll.presets.table2 import STUDIES, TABLE2
 from quiltroll.result import Result
+from quiltroll.errors import ScenarioError
 from quiltroll.scenario import Scenario
 
 STATE_INTERVAL_S = 0.5
@@ -37,12 +38,14 @@ def _simulate(args: tuple[Scenario, float | None]) -> Result:
     return engine.simulate(sc, duration_s=duration, keep_states=STATE_INTERVAL_S)
 
 
-def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | None = None) -> dict[str, Result]:
+def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | None = None,
+             scheduler: str | None = None) -> dict[str, Result]:
     """Simulate each named scenario; identical scenarios run once.
 
     ``jobs > 1`` runs them in a process pool of that many workers (the platform's default start
-    method); results
-    are identical to a serial run (MuJoCo is deterministic).
+    method). ``scheduler`` (a Dask scheduler address, ``tcp://host:8786``) runs them on that Dask
+    cluster instead (``pip install distributed``; the workers need quiltroll installed). Results
+    are identical to a serial run either way (MuJoCo is deterministic).
     """
     unique: dict[str, Scenario] = {}
     key_of: dict[str, str] = {}
@@ -52,13 +55,29 @@ def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | 
         unique.setdefault(key, sc)
     keys = list(unique)
     work = [(unique[k], duration_s) for k in keys]
-    if jobs <= 1 or len(work) == 1:
+    if scheduler is not None:
+        results = _run_on_dask(scheduler, work)
+    elif jobs <= 1 or len(work) == 1:
         results = [_simulate(w) for w in work]
     else:
         with ProcessPoolExecutor(max_workers=min(jobs, len(work))) as ex:
             results = list(ex.map(_simulate, work))
     by_key = dict(zip(keys, results))
     return {name: by_key[key_of[name]] for name in scenarios}
+
+
+def _run_on_dask(address: str, work: list) -> list[Result]:
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ScenarioError("--scheduler", "needs Dask's distributed package: pip install distributed") from None
+    try:
+        client = Client(address, timeout="10s")
+    except (OSError, TimeoutError) as exc:
+        raise ScenarioError("--scheduler", f"cannot connect to the Dask scheduler at {address}: {exc}") from None
+    with client:
+        futures = client.map(_simulate, work, pure=False)
+        return client.gather(futures)
 
 
 def smoothed(ch: dict, window_s: float = SMOOTH_S) -> np.ndarray:
@@ -142,13 +161,14 @@ class StudyResult:
     wall_s: float
 
 
-def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float | None = None) -> StudyResult:
+def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float | None = None,
+           scheduler: str | None = None) -> StudyResult:
     """The paper's Table 2: four working conditions (overlays on ``base``), Fig. 9, findings, report."""
     wall0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     scenarios = {name: base.replace(**overlay) for name, overlay in TABLE2.items()}
-    results = run_many(scenarios, jobs=jobs, duration_s=duration_s)
+    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler)
     rows = []
     for name, res in results.items():
         _save_case(out, name, scenarios[name], res)
@@ -227,7 +247,7 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall) -
 
 def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35, 70, 140),
                 timesteps: tuple[float | str, ...] = ("auto", 0.001), jobs: int = 1,
-                duration_s: float | None = None) -> StudyResult:
+                duration_s: float | None = None, scheduler: str | None = None) -> StudyResult:
     """The base scenario at each rows x time step; figures of how peak and mean torque converge."""
     wall0 = time.perf_counter()
     out = Path(out_dir)
@@ -235,7 +255,7 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
     scenarios = {f"rows{r:03d}_dt{'auto' if dt == 'auto' else f'{float(dt) * 1e3:g}ms'}":
                  base.replace(quilt={"rows": r}, numerics={"timestep_s": dt})
                  for r in rows for dt in timesteps}
-    results = run_many(scenarios, jobs=jobs, duration_s=duration_s)
+    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler)
     table_rows = []
     for name, res in results.items():
         _save_case(out, name, scenarios[name], res)
