@@ -93,9 +93,9 @@ def test_equal_motors_stay_level_and_share_the_load(equal_motors):
     assert ch["torque_left_Nm"][on].mean() == pytest.approx(ch["torque_right_Nm"][on].mean(), rel=0.10)
 
 
-LIGHT_FRAMES = {"mass_kg": 0.1, "wheel_mass_kg": 0.01}
-"""Frames of 0.1 kg a side (lighter ones, 1e-6 of the motors' reflected inertia, make the
-contact problem too ill-conditioned: 0.01 kg diverged at 0.2 s)."""
+LIGHT_FRAMES = {"mass_kg": 0.5, "wheel_mass_kg": 0.05}
+"""Frames of 0.5 kg a side (much lighter ones, ~1e-6 of the motors' reflected inertia, make the
+contact problem ill-conditioned: 0.01 kg diverged at 0.2 s, 0.1 kg at 0.7 s)."""
 
 
 def _towing_Nm(sc, ch, on):
@@ -113,7 +113,7 @@ def light_frames():
 
 def test_double_total_torque_matches_single_drive(light_frames):
     # the same quilt on the rigid single-drive shaft: mean torque after the start, less the light
-    # frames' towing (0.12 N m), within 3 % (the double layout adds the motors' reflected rotor
+    # frames' towing (0.6 N m), within 3 % (the double layout adds the motors' reflected rotor
     # inertia, which only matters while accelerating, and a compliant shaft)
     single = engine.simulate(_double().replace(machine={"layout": "single"}), duration_s=4.0).channels
     dbl = light_frames

@@ -143,8 +143,11 @@ def _quat(mat: np.ndarray) -> np.ndarray:
     return q
 
 
-ROOF_FACET_M = 0.025
-"""Facet length [m] of the roof's collision hull (0.26 deg of slope per facet on the 1:5 arc)."""
+ROOF_FACET_M = 0.1
+"""Facet length [m] of the roof's collision hull (2.1 deg of slope per facet on the 1:5 arc).
+Measured against 2.5 cm facets (bench/NOTES.md): the default 3D model 28 % faster with 24 % fewer
+contacts, the mean torque of the first 6 s equal to 4 digits, the reduced roll-up's peak within
+0.4 % and its mean within 0.02 %."""
 
 
 def _roof_geom(spec: mujoco.MjSpec, profile: RoofProfile, half_len: float, sc: Scenario) -> None:
@@ -463,6 +466,11 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     bushings = _bushings(model, sc, frag_body)
     dt, limits, warnings = _timestep(sc, bushings)
     model.opt.timestep = dt
+    if q.n_columns == 1:
+        # one chain of fragments: its mass matrix and contact Jacobian are dense (each fragment
+        # hangs from all those above it), and MuJoCo's sparse path (chosen from nv >= 60) is the
+        # slower one: 140 rows 9.1 against 20.8 ms a step (bench/NOTES.md)
+        model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
     model.eq_solref[:] = [max(2 * dt, 0.002), 1.0]
     def qadr(name):
         return int(model.jnt_qposadr[model.joint(name).id])
