@@ -225,13 +225,12 @@ class Control:
 
 @dataclass(frozen=True)
 class Contact:
-    """Coulomb friction coefficients [-] (``friction_rail``: frame wheels on their rails) and MuJoCo contact softness (``timeconst_s`` [s],
+    """Coulomb friction coefficients [-] and MuJoCo contact softness (``timeconst_s`` [s],
     ``dampratio`` [-] of ``solref``)."""
 
     friction_roof: float = _f(0, 5, lo_open=False)
     friction_shaft: float = _f(0, 5, lo_open=False)
     friction_quilt: float = _f(0, 5, lo_open=False)
-    friction_rail: float = _f(0, 5, lo_open=False)
     timeconst_s: float = _f(0, 1)
     dampratio: float = _f(0, 10)
 

@@ -6,10 +6,11 @@ towards the ridge, ``z`` up. Elements are named ``frag_r03_c07``, ``hinge_r03_c0
 the shaft: a ``connect`` equality), ``shaft``, ``shaft_y``/``shaft_z``/``shaft_rot``, ``roof``,
 ``ground``, ``drive``.
 
-Constraints of Table 1 (single-drive foundation; motors, frames and tracks are added later):
-top row -> ridge: ball joint; same column: hinges about the shaft axis; bottom row -> shaft:
-connect (spherical); same row: bushings (computed in :mod:`quiltroll.bushing`, not in the tree);
-contacts: fragment-roof/ground, fragment-shaft, non-adjacent fragments of one column.
+Constraints of Table 1: top row -> ridge: ball joint; same column: hinges about the shaft axis;
+bottom row -> shaft: connect (spherical); same row: bushings (computed in
+:mod:`quiltroll.bushing`, not in the tree); contacts: fragment-roof/ground, fragment-shaft,
+non-adjacent fragments of one column. The double layout adds shaft-motor revolutes, motor
+frames on wheels and the wheel-track contacts (:func:`_add_double_machine`).
 The shaft comes first in the tree (less fill-in in the factorisation).
 """
 
@@ -70,8 +71,8 @@ class Built:
     considered; ``shaft_center0`` initial shaft centre ``(y, z)`` [m]; ``u_end0_m`` arc position
     of the quilt's lower end. ``ends`` maps "left"/"right" (single layout: "mid") to where that
     shaft end's position is read: ``("qpos", (iy, iz))`` offsets from ``shaft_center0`` or
-    ``("site", id)``; ``drives`` maps each side to ``(actuator id, dof of the driven joint or
-    None for a site drive, sign)``, sign converting the actuator force and velocity to
+    ``("site", id)``; ``drives`` maps each side to ``(actuator id, dof of the driven joint,
+    sign)``, sign converting the actuator force and velocity to
     winding-positive; ``twist_dofs``, ``bend_dofs`` (pairs y, z) the compliant shaft's junction
     dofs (double layout).
     """
