@@ -105,3 +105,13 @@ def test_reduced_grid_needs_a_symmetric_case():
         sc.replace(quilt={"thickness_gradient": 0.2})
     with pytest.raises(ScenarioError, match="drive.speed_mismatch"):
         sc.replace(machine={"layout": "double"}, drive={"speed_mismatch": 0.02})
+
+
+def test_every_example_scenario_loads():
+    from pathlib import Path
+
+    files = sorted((Path(__file__).resolve().parents[1] / "examples").rglob("*.toml"))
+    assert len(files) >= 8
+    for f in files:
+        sc = scenario.load(f)
+        assert sc.quilt.length_m > 0, f
