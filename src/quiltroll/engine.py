@@ -158,7 +158,8 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         u, _, slope, dist = b.profile.touch(yz)
         return yz, u, slope, dist
 
-    angle_rad = np.zeros(len(sides))  # winding-positive drive angles, integrated from the speeds
+    rot_qadr = int(m.jnt_qposadr[m.joint("shaft_rot").id])
+    twist_qadr = m.jnt_qposadr[m.dof_jntid[twist]] if len(twist) else np.zeros(0, dtype=int)
 
     names = list(CHANNEL_UNITS) + (list(DOUBLE_CHANNEL_UNITS) if double else [])
     rows: dict[str, list] = {k: [] for k in names}
@@ -194,7 +195,6 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
             xfrc[:] = 0.0
         tau = signs * d.actuator_force[acts]
         omega = signs * d.actuator_velocity[acts]
-        angle_rad += omega * dt
         torque_acc += tau
         work += float(tau @ omega) * dt
         if energy:
@@ -219,10 +219,10 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         # lever radius: shaft axis to the midline of the quilt layer entering the roll
         radius = axis_to_roof - 0.5 * q.thickness_m
         rolled = b.u_end0_m - u_c
-        if double:
-            angle = float(angle_rad.mean())
-        else:
-            angle = -float(d.qpos[m.jnt_qposadr[m.dof_jntid[b.drives["mid"][1]]]])
+        # the shaft's own winding angle (about -x); double layout: the mean of its two ends, the
+        # right end turned by the twist of every junction (the motors' angles are relative to
+        # their housings, which pitch as the frames climb)
+        angle = -float(d.qpos[rot_qadr] + 0.5 * d.qpos[twist_qadr].sum())
         rolled_angle = float(theory.rolled_length_m(max(angle, 0.0), sh.radius_m, q.thickness_m))
         side_tq = torque_acc / n_in
         rows["t_s"].append(d.time)
