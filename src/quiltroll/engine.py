@@ -133,7 +133,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     xfrc = d.xfrc_applied
     sides = list(b.drives)
     acts = np.array([b.drives[k][0] for k in sides])
-    signs = np.array([b.drives[k][2] for k in sides])
+    signs = np.array([b.drives[k][1] for k in sides])
     mismatch = np.array([1 + 0.5 * sc.drive.speed_mismatch, 1 - 0.5 * sc.drive.speed_mismatch]) if double else np.ones(1)
     sync = SyncController(sc.control.kp_per_m, sc.control.ki_per_m_s, sc.control.max_correction)
     correction = 0.0
@@ -159,7 +159,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         return yz, u, slope, dist
 
     rot_qadr = int(m.jnt_qposadr[m.joint("shaft_rot").id])
-    twist_qadr = m.jnt_qposadr[m.dof_jntid[twist]] if len(twist) else np.zeros(0, dtype=int)
+    twist_qadr = j_qadr[: len(twist)]
 
     names = list(CHANNEL_UNITS) + (list(DOUBLE_CHANNEL_UNITS) if double else [])
     rows: dict[str, list] = {k: [] for k in names}

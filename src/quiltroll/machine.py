@@ -101,3 +101,18 @@ class SyncController:
             self.integral_m_s = trial
             return c
         return math.copysign(self.max_correction, c)
+
+
+HOUSING_MASS_FRACTION = 0.05
+"""Share of ``frame.mass_kg`` that hangs on the shaft end (coupling and flange of the motor);
+the rest (frame and motor body) rides on the track."""
+
+WHEELS_PER_FRAME = 4
+"""Two stations of a wheel above and a wheel below the rail."""
+
+
+def frame_masses_kg(frame) -> tuple[float, float]:
+    """Masses [kg] of both sides' frames (a scenario's ``frame`` section): ``(hung on the shaft
+    ends, towed on the rails)``."""
+    hung = HOUSING_MASS_FRACTION * frame.mass_kg
+    return 2 * hung, 2 * (frame.mass_kg - hung + WHEELS_PER_FRAME * frame.wheel_mass_kg)

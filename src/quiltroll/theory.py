@@ -72,9 +72,9 @@ def scenario_parameters(sc) -> dict:
     q, sh = sc.quilt, sc.shaft
     hung, towed = 0.0, 0.0
     if sc.machine.layout == "double":
-        from quiltroll.model.build import frame_masses_kg
+        from quiltroll.machine import frame_masses_kg
 
-        hung, towed = frame_masses_kg(sc)
+        hung, towed = frame_masses_kg(sc.frame)
     return dict(width_m=q.width_m, areal_density_kg_m2=q.areal_density_kg_m2, shaft_mass_kg=sh.mass_kg + hung,
                 shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m, towed_mass_kg=towed)
 

@@ -16,6 +16,7 @@ The shaft comes first in the tree (less fill-in in the factorisation).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -24,6 +25,7 @@ import numpy as np
 
 from quiltroll.bushing import BushingSet, stiffness_diagonal
 from quiltroll.geometry import RoofProfile, build_profile, offset_path
+from quiltroll.machine import HOUSING_MASS_FRACTION, GearMotor, TubeSection
 from quiltroll.scenario import AUTO, Scenario
 
 GAP_M = 1.0e-3
@@ -51,13 +53,6 @@ RAIL_EXTEND_M = 0.1
 RAIL_WIDTH_M = 0.03
 """Width of rail and wheels [m] (no effect on the dynamics)."""
 
-HOUSING_MASS_FRACTION = 0.05
-"""Share of ``frame.mass_kg`` that hangs on the shaft end (coupling and flange of the motor);
-the rest (frame and motor body) rides on the track."""
-
-WHEELS_PER_FRAME = 4
-"""Two stations of a wheel above and a wheel below the rail."""
-
 WHEEL_DROP_M = 5.0e-5
 """Gap [m] between the upper wheels and the rail at t = 0 (the frame settles onto the rail)."""
 
@@ -71,9 +66,8 @@ class Built:
     considered; ``shaft_center0`` initial shaft centre ``(y, z)`` [m]; ``u_end0_m`` arc position
     of the quilt's lower end. ``ends`` maps "left"/"right" (single layout: "mid") to where that
     shaft end's position is read: ``("qpos", (iy, iz))`` offsets from ``shaft_center0`` or
-    ``("site", id)``; ``drives`` maps each side to ``(actuator id, dof of the driven joint,
-    sign)``, sign converting the actuator force and velocity to
-    winding-positive; ``twist_dofs``, ``bend_dofs`` (pairs y, z) the compliant shaft's junction
+    ``("site", id)``; ``drives`` maps each side to ``(actuator id, sign)``, the sign converting
+    the actuator force and velocity to winding-positive; ``twist_dofs``, ``bend_dofs`` (pairs y, z) the compliant shaft's junction
     dofs (double layout).
     """
 
@@ -88,7 +82,7 @@ class Built:
     u_end0_m: float
     warnings: list[str]
     ends: dict[str, tuple[str, object]]
-    drives: dict[str, tuple[int, int | None, float]]
+    drives: dict[str, tuple[int, float]]
     twist_dofs: list[int]
     bend_dofs: list[tuple[int, int]]
 
@@ -203,19 +197,10 @@ def _shaft_segments(sc: Scenario) -> tuple[int, float]:
 
 def shaft_joint_stiffness(sc: Scenario) -> tuple[float, float]:
     """Torsional ``G J / l`` and bending ``E I / l`` stiffness [N m/rad] of one segment junction."""
-    from quiltroll.machine import TubeSection
-
     sh = sc.shaft
     sec = TubeSection(sh.diameter_m, sh.inner_diameter_m)
     _, seg = _shaft_segments(sc)
     return sh.shear_modulus_Pa * sec.polar_moment_m4 / seg, sh.youngs_modulus_Pa * sec.second_moment_m4 / seg
-
-
-def frame_masses_kg(sc: Scenario) -> tuple[float, float]:
-    """Masses [kg] of both sides' frames: ``(hung on the shaft ends, towed on the rails)``."""
-    fr = sc.frame
-    hung = HOUSING_MASS_FRACTION * fr.mass_kg
-    return 2 * hung, 2 * (fr.mass_kg - hung + WHEELS_PER_FRAME * fr.wheel_mass_kg)
 
 
 def _add_double_machine(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, u0: float, center0: np.ndarray,
@@ -265,8 +250,6 @@ def _add_double_machine(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile,
                       friction=[sc.contact.friction_shaft, 0.005, 0.0001], solref=solref,
                       rgba=[0.6, 0.6, 0.65, 1] if i % 2 else [0.5, 0.5, 0.55, 1])
         parent = body
-    from quiltroll.machine import GearMotor
-
     motor = GearMotor.from_rating(sc.motor.rated_power_W, sc.motor.efficiency, math.radians(sc.drive.speed_deg_s),
                                   sc.motor.rated_slip, sc.motor.breakdown_factor)
     # frame axes at the start: x along the shaft, y up the track, z its outward normal
@@ -291,16 +274,15 @@ def _add_double_machine(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile,
         frame.add_geom(name=f"frame_geom_{side}", type=mujoco.mjtGeom.mjGEOM_BOX,
                        size=[0.01, 0.5 * fr.wheelbase_m + r_w, 0.5 * t_r + 2 * r_w], pos=[sign * 0.03, 0, 0],
                        mass=(1 - HOUSING_MASS_FRACTION) * fr.mass_kg, contype=0, conaffinity=0, rgba=[0.2, 0.3, 0.6, 1])
-        k = 0
-        for y_w in (-0.5 * fr.wheelbase_m, 0.5 * fr.wheelbase_m):
-            for z_w in (0.5 * t_r + r_w + WHEEL_DROP_M, -(0.5 * t_r + r_w + fr.wheel_clearance_m)):
-                # a free-rolling wheel on a revolute: a frictionless contact (condim 1) carries its
-                # normal load and nothing along the rail (the wheels' own inertia is neglected)
-                frame.add_geom(name=f"wheel_{side}_{k}", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-                               size=[r_w, 0.5 * RAIL_WIDTH_M, 0], pos=[0, y_w, z_w], quat=quat_x,
-                               mass=fr.wheel_mass_kg, contype=_WHEEL, conaffinity=_RAIL, condim=1,
-                               solref=solref, rgba=[0.15, 0.15, 0.15, 1])
-                k += 1
+        stations = (-0.5 * fr.wheelbase_m, 0.5 * fr.wheelbase_m)
+        above_below = (0.5 * t_r + r_w + WHEEL_DROP_M, -(0.5 * t_r + r_w + fr.wheel_clearance_m))
+        for k, (y_w, z_w) in enumerate(itertools.product(stations, above_below)):
+            # a free-rolling wheel on a revolute: a frictionless contact (condim 1) carries its
+            # normal load and nothing along the rail (the wheels' own inertia is neglected)
+            frame.add_geom(name=f"wheel_{side}_{k}", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+                           size=[r_w, 0.5 * RAIL_WIDTH_M, 0], pos=[0, y_w, z_w], quat=quat_x,
+                           mass=fr.wheel_mass_kg, contype=_WHEEL, conaffinity=_RAIL, condim=1,
+                           solref=solref, rgba=[0.15, 0.15, 0.15, 1])
         x_rail = sign * (half + fr.rail_gap_m)
         for j, (a, b) in enumerate(zip(track[:-1], track[1:])):
             ln = float(np.hypot(*(b - a)))
@@ -481,13 +463,13 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
 
     if double:
         ends = {side: ("site", model.site(f"end_{side}").id) for side in ("left", "right")}
-        drives = {side: (model.actuator(f"drive_{side}").id, dadr(f"motor_{side}"), 1.0) for side in ("left", "right")}
+        drives = {side: (model.actuator(f"drive_{side}").id, 1.0) for side in ("left", "right")}
         n_seg = sc.machine.shaft_segments
         twist = [dadr(f"twist_{i:02d}") for i in range(1, n_seg)]
         bend = [(dadr(f"bend_y_{i:02d}"), dadr(f"bend_z_{i:02d}")) for i in range(1, n_seg)]
     else:
         ends = {"mid": ("qpos", (qadr("shaft_y"), qadr("shaft_z")))}
-        drives = {"mid": (model.actuator("drive").id, dadr("shaft_rot"), -1.0)}
+        drives = {"mid": (model.actuator("drive").id, -1.0)}
         twist, bend = [], []
     return Built(model=model, spec=spec, profile=profile, frag_body=frag_body, bushings=bushings,
                  dt_s=dt, dt_limits_s=limits, shaft_center0=center0, u_end0_m=u_end0, warnings=warnings,
