@@ -6,9 +6,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from quiltroll import engine, machine, presets
+from quiltroll import engine, machine, presets, theory
+from quiltroll.machine import frame_masses_kg
 from quiltroll.model import build
-from quiltroll.model.build import frame_masses_kg
 from quiltroll.model.build import column_scales, shaft_joint_stiffness
 
 
@@ -82,13 +82,14 @@ def test_equal_motors_stay_level_and_share_the_load(equal_motors):
     ch = equal_motors.channels
     assert equal_motors.summary["stable"]
     # uniform quilt, equal motors: the ends stay level within 0.05 deg of roof slope, 1/60 of the
-    # paper's 3 deg (measured 0.036 deg, a transient at the end of the speed ramp; 0.012 deg after 1 s)
+    # paper's 3 deg (measured 0.027 deg, a transient at the end of the speed ramp)
     assert np.abs(ch["deviation_deg"]).max() < 0.05
     # the two motors share the load once the start-up transient (speed ramp, frames settling on
     # their rails: ~2 s) is over. Within 10 %, not closer: the motors' slip curves are stiff
     # (k_v = 14,000 N m s/rad), so a 0.3 N m difference is a 2e-5 rad/s difference of the two
     # housings' pitch rates on their rails, 2 um of wheel-contact compliance over the window
-    # (measured 4.5 %; 0.6 % before the frames were bodies, when the motors reacted on the world)
+    # (measured 1.5 %, 4.5 % with 2.5 cm roof facets; 0.6 % before the frames were bodies, when
+    # the motors reacted on the world)
     on = ch["t_s"] > 2.0
     assert ch["torque_left_Nm"][on].mean() == pytest.approx(ch["torque_right_Nm"][on].mean(), rel=0.10)
 
@@ -101,9 +102,9 @@ contact problem ill-conditioned: 0.01 kg diverged at 0.2 s, 0.1 kg at 0.7 s)."""
 def _towing_Nm(sc, ch, on):
     """Hand value of the frames' towing torque: m_t g sin(alpha) r_c, r_c the roll's contact radius
     (axis to roof: the lever radius plus half a thickness)."""
-    _, towed = frame_masses_kg(sc)
+    _, towed = frame_masses_kg(sc.frame)
     a = np.radians(ch["slope_deg"][on])
-    return np.mean(towed * 9.81 * np.sin(a) * (ch["roll_radius_m"][on] + 0.5 * sc.quilt.thickness_m))
+    return np.mean(towed * theory.G_M_S2 * np.sin(a) * (ch["roll_radius_m"][on] + 0.5 * sc.quilt.thickness_m))
 
 
 @pytest.fixture(scope="module")
@@ -113,7 +114,7 @@ def light_frames():
 
 def test_double_total_torque_matches_single_drive(light_frames):
     # the same quilt on the rigid single-drive shaft: mean torque after the start, less the light
-    # frames' towing (0.6 N m), within 3 % (the double layout adds the motors' reflected rotor
+    # frames' towing (0.65 N m), within 3 % (measured 9.09 vs 8.96 N m; the double layout adds the motors' reflected rotor
     # inertia, which only matters while accelerating, and a compliant shaft)
     single = engine.simulate(_double().replace(machine={"layout": "single"}), duration_s=4.0).channels
     dbl = light_frames
@@ -125,10 +126,10 @@ def test_double_total_torque_matches_single_drive(light_frames):
 def test_frames_ride_their_rails_and_are_towed(equal_motors, light_frames):
     # the default frames (4 kg a side, 4 wheels of 0.1 kg): the shaft pulls their weight's slope
     # component up the track; the extra torque over light frames is m_t g sin(alpha) r_c
-    # (measured 3.96 vs 4.03 N m by hand against frames of 0.01 kg)
+    # (measured 3.361 vs 3.362 N m by hand)
     ch = equal_motors.channels
     on = ch["t_s"] > 2.0
-    _, towed = frame_masses_kg(_double())
+    _, towed = frame_masses_kg(_double().frame)
     assert towed == pytest.approx(2 * (0.95 * 4.0 + 4 * 0.1))
     expected = _towing_Nm(_double(), ch, on) - _towing_Nm(_double(frame=LIGHT_FRAMES), light_frames, on)
     extra = ch["torque_Nm"][on].mean() - light_frames["torque_Nm"][on].mean()
