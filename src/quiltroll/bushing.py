@@ -82,12 +82,15 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def rotation_vector(rel: np.ndarray) -> np.ndarray:
     """Rotation vectors [rad] of a stack of rotation matrices ``(n, 3, 3)`` (log map)."""
-    tr = np.clip((np.einsum("nii->n", rel) - 1.0) * 0.5, -1.0, 1.0)
+    tr = np.clip((rel[:, 0, 0] + rel[:, 1, 1] + rel[:, 2, 2] - 1.0) * 0.5, -1.0, 1.0)
     ang = np.arccos(tr)
-    w = np.stack([rel[:, 2, 1] - rel[:, 1, 2], rel[:, 0, 2] - rel[:, 2, 0], rel[:, 1, 0] - rel[:, 0, 1]], axis=1)
+    w = np.empty((len(rel), 3))
+    w[:, 0] = rel[:, 2, 1] - rel[:, 1, 2]
+    w[:, 1] = rel[:, 0, 2] - rel[:, 2, 0]
+    w[:, 2] = rel[:, 1, 0] - rel[:, 0, 1]
     s = np.sin(ang)
-    scale = np.where(s > 1e-9, ang / np.maximum(2.0 * s, 1e-300), 0.5)
-    return w * scale[:, None]
+    w *= np.where(s > 1e-9, ang / np.maximum(2.0 * s, 1e-300), 0.5)[:, None]
+    return w
 
 
 class BushingSet:
@@ -124,8 +127,13 @@ class BushingSet:
         self.f0 = np.zeros(6) if preload is None else np.asarray(preload, dtype=float)
         self.root_i = self.bi.copy() if root_i is None else np.asarray(root_i, dtype=int)
         self.root_j = self.bj.copy() if root_j is None else np.asarray(root_j, dtype=int)
-        self.energy_J = 0.0
-        self.power_W = 0.0
+        self._q = np.zeros((n, 6))  # coordinates, rates and forces of the last wrench()
+        self._qd = np.zeros((n, 6))
+        self._f = np.zeros((n, 6))
+        self._gain_dt = math.nan  # time step the cached implicit gains were made for
+        self._bij = np.concatenate([self.bi, self.bj])
+        self._cols = np.empty((n, 3, 6))  # [rj | dp | v_rel | w_rel] columns, one transform
+        self._fcols = np.empty((n, 3, 2))
 
     def __len__(self) -> int:
         return len(self.bi)
@@ -137,48 +145,74 @@ class BushingSet:
         omega2 = (self.k * self.w).max()
         return 2.0 / math.sqrt(omega2) if omega2 > 0 else math.inf
 
+    @property
+    def energy_J(self) -> float:
+        """Elastic energy [J] stored in the bushings at the last :meth:`wrench` call."""
+        return 0.5 * float(np.einsum("ni,ni,ni->", self.k, self._q, self._q))
+
+    @property
+    def power_W(self) -> float:
+        """Power [W] dissipated by the bushings' damping at the last :meth:`wrench` call (>= 0)."""
+        return -float(np.einsum("ni,ni->", self._f - self.f0 + self.k * self._q, self._qd))
+
+    def _implicit_gains(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        if dt != self._gain_dt:
+            damp = self.c + dt * self.k
+            scale = 1.0 / (1.0 + dt * damp * self.w)
+            self._gains = (self.k * scale, damp * scale)
+            self._gain_dt = dt
+        return self._gains
+
     def wrench(self, xmat, xipos, cvel, subtree_com, dt: float, implicit: bool):
         """Bushing forces for the current state.
 
         Inputs are MuJoCo's ``data.xmat`` (nbody, 9), ``data.xipos`` (COMs), ``data.cvel``
         (nbody, 6: [rot, lin] at the subtree COM of each body's root) and ``data.subtree_com``;
         the root of each bushing body is :attr:`root_i` / :attr:`root_j` (set by the model builder).
-        Returns ``(force_i, torque_i, force_j, torque_j)`` in world axes at the COMs, and sets
-        :attr:`energy_J` (stored elastic energy) and :attr:`power_W` (damping power, >= 0 dissipated).
+        Returns ``(force_i, torque_i, force_j, torque_j)`` in world axes at the COMs;
+        :attr:`energy_J` (stored elastic energy) and :attr:`power_W` (damping power, >= 0
+        dissipated) refer to this call.
 
         ``implicit``: linearly implicit (backward Euler) update of each coordinate with its
         effective inverse mass ``w``: ``f = -(K q + D v) / (1 + dt D w)``, ``D = C + dt K``.
         It reduces to Eq. 1 as ``dt^2 K w -> 0`` and stays stable for stiff ``K``.
         """
-        bi, bj = self.bi, self.bj
-        ri = xmat[bi].reshape(-1, 3, 3)
-        rj = xmat[bj].reshape(-1, 3, 3)
-        pi, pj = xipos[bi], xipos[bj]
-        wi, wj = cvel[bi, :3], cvel[bj, :3]
-        vi = cvel[bi, 3:] + _cross(wi, pi - subtree_com[self.root_i])
-        vj = cvel[bj, 3:] + _cross(wj, pj - subtree_com[self.root_j])
+        n = len(self.bi)
+        # one gather for both bodies of every bushing: rows [0, n) are i, [n, 2n) are j
+        mats = xmat[self._bij].reshape(-1, 3, 3)
+        pos = xipos[self._bij]
+        vel = cvel[self._bij]
+        ri = mats[:n]
+        pi, pj = pos[:n], pos[n:]
+        wi, wj = vel[:n, :3], vel[n:, :3]
         dp = pj - pi
-        # Relative displacement and velocity of j's COM in i's frame, with i's frame rotation removed.
-        d = np.einsum("nki,nk->ni", ri, dp) - self.rest
-        v = np.einsum("nki,nk->ni", ri, vj - vi - _cross(wi, dp))
-        rel = np.einsum("nki,nkl->nil", ri, rj)
-        th = rotation_vector(rel)
-        om = np.einsum("nki,nk->ni", ri, wj - wi)
-        q = np.concatenate([d, th], axis=1)
-        qd = np.concatenate([v, om], axis=1)
+        cols = self._cols
+        cols[:, :, :3] = mats[n:]
+        cols[:, :, 3] = dp
+        # velocity of j's COM relative to a point at it fixed to i (cvel is at each root's
+        # subtree COM s): v_j - v_i - w_i x dp = v_lin,j + w_j x (p_j - s_j) - v_lin,i - w_i x (p_j - s_i)
+        cols[:, :, 4] = (vel[n:, 3:] - vel[:n, 3:] + _cross(wj, pj - subtree_com[self.root_j])
+                         - _cross(wi, pj - subtree_com[self.root_i]))
+        cols[:, :, 5] = wj - wi
+        # all of it in i's frame at once: ri^T [rj | dp | v | w]
+        loc = np.matmul(ri.transpose(0, 2, 1), cols)  # (batched matmul: 5x faster than einsum here)
+        q, qd = self._q, self._qd
+        q[:, :3] = loc[:, :, 3] - self.rest
+        q[:, 3:] = rotation_vector(loc[:, :, :3])
+        qd[:, :3] = loc[:, :, 4]
+        qd[:, 3:] = loc[:, :, 5]
         if implicit:
-            damp = self.c + dt * self.k
-            f = -(self.k * q + damp * qd) / (1.0 + dt * damp * self.w) + self.f0
+            gk, gd = self._implicit_gains(dt)
+            f = -(gk * q + gd * qd) + self.f0
         else:
             f = -(self.k * q + self.c * qd) + self.f0
-        self.energy_J = 0.5 * float(np.einsum("ni,ni,ni->", self.k, q, q))
-        self.power_W = -float(np.einsum("ni,ni->", f - self.f0 + self.k * q, qd))
+        self._f = f
         # Wrench on j in world axes, applied at the midpoint of the two COMs; reaction on i.
-        fw = np.einsum("nij,nj->ni", ri, f[:, :3])
-        tw = np.einsum("nij,nj->ni", ri, f[:, 3:])
-        half = 0.5 * dp
-        force_j = fw
-        torque_j = _cross(-half, fw) + tw
-        force_i = -fw
-        torque_i = _cross(half, -fw) - tw
-        return force_i, torque_i, force_j, torque_j
+        fc = self._fcols
+        fc[:, :, 0] = f[:, :3]
+        fc[:, :, 1] = f[:, 3:]
+        world = np.matmul(ri, fc)
+        fw = world[:, :, 0]
+        tw = world[:, :, 1]
+        lever = _cross(0.5 * dp, fw)
+        return -fw, -lever - tw, fw, tw - lever

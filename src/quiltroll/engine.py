@@ -214,8 +214,11 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         ncon = d.ncon
         pen = float(-d.contact.dist[:ncon].min()) if ncon else 0.0
         ends = {k: end_position(k) for k in b.ends}
-        center = np.mean([e[0] for e in ends.values()], axis=0)
-        u_c, _, slope, axis_to_roof = b.profile.touch(center)
+        if len(ends) == 1:  # single layout: the one "end" is the centre
+            center, u_c, slope, axis_to_roof = ends["mid"]
+        else:
+            center = np.mean([e[0] for e in ends.values()], axis=0)
+            u_c, _, slope, axis_to_roof = b.profile.touch(center)
         # lever radius: shaft axis to the midline of the quilt layer entering the roll
         radius = axis_to_roof - 0.5 * q.thickness_m
         rolled = b.u_end0_m - u_c

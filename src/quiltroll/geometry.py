@@ -112,6 +112,10 @@ class RoofProfile:
         self._pts = pts
         self._slopes = slopes
         self._u = u
+        # segments of the polyline, for project()
+        self._seg_a = pts[:-1].copy()
+        self._seg_d = np.diff(pts, axis=0)
+        self._seg_dd = np.einsum("ij,ij->i", self._seg_d, self._seg_d)
         # Slope just below the foot is 0 on the apron; keep the foot vertex' roof slope.
         self.foot_slope_rad = float(slope_rad[-1])
         self.ridge_slope_rad = float(slope_rad[0])
@@ -153,18 +157,18 @@ class RoofProfile:
         distance from the surface (positive above it).
         """
         p = np.atleast_2d(np.asarray(yz, dtype=float))
-        a = self._pts[:-1]
-        d = np.diff(self._pts, axis=0)
-        dd = np.einsum("ij,ij->i", d, d)
-        rel = p[:, None, :] - a[None, :, :]
-        t = np.clip(np.einsum("kij,ij->ki", rel, d) / dd, 0.0, 1.0)
-        closest = a[None] + t[..., None] * d[None]
-        dist2 = np.einsum("kij,kij->ki", p[:, None, :] - closest, p[:, None, :] - closest)
-        i = np.argmin(dist2, axis=1)
+        a, d, dd = self._seg_a, self._seg_d, self._seg_dd
+        # per point and segment: foot parameter t in [0, 1] and squared distance, (k, i) arrays
+        ry = p[:, :1] - a[:, 0]
+        rz = p[:, 1:] - a[:, 1]
+        t = np.clip((ry * d[:, 0] + rz * d[:, 1]) / dd, 0.0, 1.0)
+        ey = ry - t * d[:, 0]
+        ez = rz - t * d[:, 1]
+        i = np.argmin(ey * ey + ez * ez, axis=1)
         k = np.arange(len(p))
         u = self._u[i] + t[k, i] * np.sqrt(dd[i])
         n = self.normal(u)
-        signed = np.einsum("ij,ij->i", p - closest[k, i], n)
+        signed = ey[k, i] * n[:, 0] + ez[k, i] * n[:, 1]
         shape = np.shape(yz)[:-1]
         return u.reshape(shape), signed.reshape(shape)
 
