@@ -3,6 +3,7 @@
 Prints, side by side, wall seconds per simulated second, steps/s and contacts for
 
 - the default 3D scenario (35 x 10 fragments; ``--sim-s`` of it, or the whole roll-up with ``--full``),
+  with the laid quilt asleep (the default) and all awake (``numerics.sleep_ahead_m = 0``),
 - the reduced model (``quilt.grid = "reduced"``: one column of full width) at 35, 70 and 140 rows,
   each a whole roll-up,
 - a sweep of 4 reduced scenarios on 1 and on 2 worker processes (speed-up),
@@ -66,7 +67,10 @@ def main() -> None:
     args = ap.parse_args()
     base = presets.default()
     red = base.replace(quilt={"grid": "reduced"})
-    rows = [bench("default 3D (35 x 10)", base, None if args.full else args.sim_s, ("per_sim", TARGET_3D_WALL_PER_SIM)),
+    sim_3d = None if args.full else args.sim_s
+    awake = {"numerics": {"sleep_ahead_m": 0}}
+    rows = [bench("default 3D (35 x 10)", base, sim_3d, ("per_sim", TARGET_3D_WALL_PER_SIM)),
+            bench("  same, all awake", base.replace(**awake), sim_3d, ("per_sim", TARGET_3D_WALL_PER_SIM)),
             bench("reduced, 35 rows", red, None, None),
             bench("reduced, 70 rows", red.replace(quilt={"rows": 70}), None, None),
             bench("reduced, 140 rows", red.replace(quilt={"rows": 140}), None, ("wall", TARGET_REDUCED140_WALL_S))]

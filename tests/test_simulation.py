@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from quiltroll import cli, engine, presets
+from quiltroll.drive import RAMP_S
 
 
 def _roof_only(**quilt):
@@ -55,6 +56,28 @@ def test_reduced_model_equals_the_full_grid(small_grid_run):
     assert a.mean() == pytest.approx(b.mean(), rel=5e-3)
     assert a.max() == pytest.approx(b.max(), rel=0.02)
     assert np.abs(a - b).max() < 0.05 * b.max()
+
+
+def test_sleeping_laid_quilt_carries_the_same_load(small_grid_run):
+    # the laid quilt far up the roof sleeps (numerics.sleep_ahead_m, quiltroll.sleeping): most of
+    # the 2 m quilt for these 12 s. Against the whole quilt awake, after the start-up (the awake
+    # quilt's drop onto the roof at t = 0, which the summary reports apart): mean torque within
+    # 0.5 %, peak within 2 % (issue 6's bound for a cheaper model), 1 s averages within 2 % of
+    # the peak (measured: equal to 3 digits); the sleepers stay put (under 0.05 mm; measured
+    # 3 um) and the contacts halve
+    sleep = small_grid_run.summary["sleep"]
+    assert sleep["asleep_at_start"] >= 60 and sleep["asleep_at_end"] >= 60  # of 105 fragments
+    assert sleep["max_creep_m"] < 5e-5
+    awake = engine.simulate(_roof_only(columns=3).replace(numerics={"sleep_ahead_m": 0}), duration_s=12.0)
+    on = small_grid_run.channels["t_s"] > RAMP_S + 0.01
+    a, b = small_grid_run.channels["torque_Nm"][on], awake.channels["torque_Nm"][on]
+    assert a.mean() == pytest.approx(b.mean(), rel=5e-3)
+    assert a.max() == pytest.approx(b.max(), rel=0.02)
+    per_s = int(round(1.0 / 0.01))
+    avg_a = a[: len(a) // per_s * per_s].reshape(-1, per_s).mean(axis=1)
+    avg_b = b[: len(b) // per_s * per_s].reshape(-1, per_s).mean(axis=1)
+    assert np.abs(avg_a - avg_b).max() < 0.02 * b.max()
+    assert small_grid_run.channels["contacts"].mean() < 0.6 * awake.channels["contacts"].mean()
 
 
 @pytest.fixture(scope="module")

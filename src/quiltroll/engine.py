@@ -8,6 +8,7 @@ servo following the speed ramp ``theta_ref(t)`` (speed ramped up linearly over
 
 from __future__ import annotations
 
+import copy
 import math
 import time
 from collections.abc import Callable
@@ -21,6 +22,7 @@ from quiltroll.drive import RAMP_S, reference_angle_rad
 from quiltroll.model import Built, build
 from quiltroll.result import CHANNEL_UNITS, DOUBLE_CHANNEL_UNITS, Result, summarize
 from quiltroll.scenario import AUTO, Scenario
+from quiltroll.sleeping import LaidQuilt, sleep_ahead_m
 
 
 
@@ -115,7 +117,9 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
 
     wall0 = time.perf_counter()
     b = built or build(sc, energy=energy)
-    m = b.model
+    ahead_m = sleep_ahead_m(sc)
+    # the laid quilt's sleep changes model fields: on a copy the run owns
+    m = copy.copy(b.model) if ahead_m > 0 else b.model
     d = mujoco.MjData(m)
     q, sh = sc.quilt, sc.shaft
     dt = m.opt.timestep
@@ -144,7 +148,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     j_qadr = m.jnt_qposadr[m.dof_jntid[jdofs]]
     j_k = m.jnt_stiffness[m.dof_jntid[jdofs]]
     j_b = m.dof_damping[jdofs]
-    damping = m.dof_damping.copy()
+    damping = m.dof_damping  # live: sleeping fragments' lock damping included
     badqacc = mujoco.mjtWarning.mjWARN_BADQACC
     ledger = EnergyLedger() if energy else None
     jv = np.zeros(0)
@@ -158,6 +162,11 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         u, _, slope, dist = b.profile.touch(yz)
         return yz, u, slope, dist
 
+    laid = None
+    if ahead_m > 0:
+        laid = LaidQuilt(b, m, d, ahead_m)
+        laid.start(min(end_position(k)[1] for k in b.ends))
+        xfrc[:] = laid.support
     rot_qadr = int(m.jnt_qposadr[m.joint("shaft_rot").id])
     twist_qadr = j_qadr[: len(twist)]
 
@@ -186,13 +195,16 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         mujoco.mj_step1(m, d)
         if len(bush):
             fi, ti, fj, tj = bush.wrench(d.xmat, d.xipos, d.cvel, d.subtree_com, dt, implicit)
-            xfrc[bush.bi, :3] = fi
-            xfrc[bush.bi, 3:] = ti
+            xfrc[bush.bi, :3] += fi
+            xfrc[bush.bi, 3:] += ti
             xfrc[bush.bj, :3] += fj
             xfrc[bush.bj, 3:] += tj
         mujoco.mj_step2(m, d)
         if len(bush):
-            xfrc[:] = 0.0
+            if laid is None:
+                xfrc[:] = 0.0
+            else:
+                xfrc[:] = laid.support
         tau = signs * d.actuator_force[acts]
         omega = signs * d.actuator_velocity[acts]
         torque_acc += tau
@@ -214,6 +226,11 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         ncon = d.ncon
         pen = float(-d.contact.dist[:ncon].min()) if ncon else 0.0
         ends = {k: end_position(k) for k in b.ends}
+        # wake the sleepers the roll has come near (its end farthest up the roof)
+        if laid is not None:
+            laid.track_creep()
+            if laid.update(min(e[1] for e in ends.values())):
+                xfrc[:] = laid.support
         if len(ends) == 1:  # single layout: the one "end" is the centre
             center, u_c, slope, axis_to_roof = ends["mid"]
         else:
@@ -317,6 +334,9 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         "final_rolled_length_m": float(channels["rolled_length_m"][-1]) if len(channels["t_s"]) else 0.0,
         "motor_work_J": work,
         "warnings": list(b.warnings),
+        "sleep": ({"ahead_m": ahead_m, "asleep_at_start": laid.n_asleep + laid.n_woken, "asleep_at_end": laid.n_asleep,
+                   "max_creep_m": laid.max_creep_m}
+                  if laid is not None else {"ahead_m": 0.0}),
     })
     summary["wall_s_per_sim_s"] = summary["wall_s"] / summary["sim_s"] if summary["sim_s"] > 0 else None
     if sc.drive.direction == "release":

@@ -242,7 +242,8 @@ class Numerics:
     ``timestep_s`` [s] or "auto" (from the stiffest element); ``duration_s`` [s] or "auto";
     ``stop_margin_m`` stop when this much quilt is left unrolled [m]; ``bushing_integration``
     "implicit" or "explicit"; ``record_interval_s`` [s]; ``solver_iterations``;
-    ``max_penetration_m`` contact depth counted as divergence [m].
+    ``max_penetration_m`` contact depth counted as divergence [m]; ``sleep_ahead_m`` [m], "auto"
+    or 0: laid quilt farther than this up the roof from the roll sleeps (:mod:`quiltroll.sleeping`).
     """
 
     timestep_s: float | str = _f(0, 0.05, auto=True)
@@ -252,6 +253,7 @@ class Numerics:
     record_interval_s: float = _f(0, 10)
     solver_iterations: int = _i(1, 10000)
     max_penetration_m: float = _f(0, 1)
+    sleep_ahead_m: float | str = _f(0, 1000, lo_open=False, auto=True)
 
 
 @dataclass(frozen=True)

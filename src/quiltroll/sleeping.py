@@ -1,0 +1,123 @@
+"""The laid quilt far ahead of the roll sleeps: held still, without contacts, until the roll nears.
+
+During a roll-up most fragments lie still on the roof between the ridge and the roll, held by
+static friction, and they carry most of the contacts (two to four each, of four constraint rows
+each): the constraint solver's cost. MuJoCo's own sleeping cannot take them out, since every
+column is one island with the shaft through its tie. So the engine puts them to sleep itself
+(``numerics.sleep_ahead_m``): a fragment whose arc position ``u`` is more than ``ahead_m`` up
+the roof from the roll's contact sleeps. A sleeping fragment
+
+- has no contacts (its geom's collision bits are cleared),
+- carries its own weight: a force ``m g`` up at its centre of mass (what the roof does), and
+- is held still by a lock damping ``LOCK_DAMPING_NMS_RAD`` on its joint's dofs: no
+  constraint rows, and implicit in ``implicitfast`` (stable at any step).
+
+The damping acts after the constraint solve (``implicitfast`` integrates it implicitly), so the
+solver still treats the sleeping fragments as mobile when it computes the contact forces of the
+awake fragments that hang from them, and the laid quilt keeps the give it has when awake. A
+lock that the solver sees (a large armature) made the anchor rigid: on the default 3D model
+the torque chattered (window maxima 10-40 % above the awake model's) and contacts went 9 mm
+deep (2.6 mm awake). With the damping lock, over the first 40 s: peak +0.5 %, mean +0.1 %,
+1 s-averaged torque within 0.15 N m, deepest contact 1.0 mm (bench/NOTES.md).
+
+Fragments go to sleep once, at the start (1 mm above the roof, where the quilt is laid), and
+wake, for good, as soon as the roll comes within ``ahead_m`` (the roll's own radius is well
+inside it), with their bits, weight and joint damping restored. A release never puts a fragment
+back to sleep.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from quiltroll.model import Built
+from quiltroll.scenario import AUTO, Scenario
+from quiltroll import theory
+
+LOCK_DAMPING_NMS_RAD = 1.0e9
+"""Damping [N m s/rad] of a sleeping fragment's dofs: under the ~0.01-10 N m that the quilt's
+tension puts on the sleeping joints it creeps at most 1e-8 rad/s (measured: 1 um over 4 s)."""
+
+WAKE_ROWS = 2
+"""Fragment lengths added to twice the roll's final radius for ``sleep_ahead_m = "auto"``."""
+
+
+def sleep_ahead_m(sc: Scenario) -> float:
+    """Distance [m] up the roof from the roll's contact beyond which laid fragments sleep (0: never).
+
+    ``"auto"``: twice the theory's radius of the finished roll (Eq. 13) plus ``WAKE_ROWS``
+    fragment lengths, so every fragment the roll can touch is awake.
+    """
+    value = sc.numerics.sleep_ahead_m
+    if value != AUTO:
+        return float(value)
+    q = sc.quilt
+    r_end = float(theory.spiral_radius_m(q.length_m, sc.shaft.radius_m, q.thickness_m))
+    return 2.0 * r_end + WAKE_ROWS * q.row_length_m
+
+
+class LaidQuilt:
+    """Puts the laid fragments of ``built`` to sleep in ``model`` (a copy the run owns) and wakes them.
+
+    ``support`` (nbody, 6) is the wrench the engine adds to ``xfrc_applied`` every step (the
+    weight of the sleeping fragments, carried).
+    """
+
+    def __init__(self, built: Built, model: mujoco.MjModel, data: mujoco.MjData, ahead_m: float):
+        self.model = model
+        self.ahead_m = ahead_m
+        mujoco.mj_kinematics(model, data)
+        bodies = built.frag_body.reshape(-1)
+        self.body = bodies
+        self.u_m, _ = built.profile.project(data.xipos[bodies, 1:])
+        self.geoms = [np.flatnonzero(model.geom_bodyid == b) for b in bodies]
+        self.dofs = [np.arange(model.body_dofadr[b], model.body_dofadr[b] + model.body_dofnum[b]) for b in bodies]
+        self.bits = [(model.geom_contype[g].copy(), model.geom_conaffinity[g].copy()) for g in self.geoms]
+        self.damping = [model.dof_damping[k].copy() for k in self.dofs]
+        self.data = data
+        self.weight = -np.asarray(model.opt.gravity) * model.body_mass[bodies, None]
+        self.support = np.zeros((model.nbody, 6))
+        self.asleep = np.zeros(len(bodies), dtype=bool)
+        self.n_woken = 0
+
+    def start(self, u_roll_m: float) -> None:
+        """Put every fragment farther than ``ahead_m`` up the roof from ``u_roll_m`` to sleep."""
+        m = self.model
+        for k in np.flatnonzero(self.u_m < u_roll_m - self.ahead_m):
+            m.geom_contype[self.geoms[k]] = 0
+            m.geom_conaffinity[self.geoms[k]] = 0
+            m.dof_damping[self.dofs[k]] = LOCK_DAMPING_NMS_RAD
+            self.data.qvel[self.dofs[k]] = 0.0
+            self.support[self.body[k], :3] = self.weight[k]
+            self.asleep[k] = True
+        self.xipos0 = self.data.xipos[self.body].copy()
+        self.max_creep_m = 0.0
+
+    def update(self, u_roll_m: float) -> bool:
+        """Wake the sleepers the roll (at ``u_roll_m``, the end farthest up) has come near; True if any."""
+        wake = np.flatnonzero(self.asleep & (self.u_m >= u_roll_m - self.ahead_m))
+        if not len(wake):
+            return False
+        m = self.model
+        for k in wake:
+            m.geom_contype[self.geoms[k]] = self.bits[k][0]
+            m.geom_conaffinity[self.geoms[k]] = self.bits[k][1]
+            m.dof_damping[self.dofs[k]] = self.damping[k]
+            self.support[self.body[k], :3] = 0.0
+            self.asleep[k] = False
+        self.n_woken += len(wake)
+        return True
+
+    def track_creep(self) -> None:
+        """Update :attr:`max_creep_m`, the largest drift [m] of a sleeping fragment's centre of mass
+        from where it went to sleep (the lock's error)."""
+        k = self.asleep
+        if k.any():
+            drift = self.data.xipos[self.body[k]] - self.xipos0[k]
+            self.max_creep_m = max(self.max_creep_m, float(np.sqrt((drift * drift).sum(axis=1).max())))
+
+    @property
+    def n_asleep(self) -> int:
+        return int(self.asleep.sum())
+
