@@ -25,6 +25,13 @@ def test_default_3d_rollup_is_stable_and_matches_reduced_model():
     one = engine.simulate(sc.replace(quilt={"columns": 1})).summary
     assert s["mean_torque_Nm"] == pytest.approx(one["mean_torque_Nm"], rel=0.01)
     assert s["max_torque_Nm"] == pytest.approx(one["max_torque_Nm"], rel=0.05)
+    # the laid quilt slept (the default, numerics.sleep_ahead_m): the whole quilt awake carries
+    # the same load, mean within 0.5 % and peak within 2 % (measured 0.04 % and 0.1 %), and the
+    # sleepers stayed put (under 0.05 mm)
+    assert s["sleep"]["asleep_at_start"] > 250 and s["sleep"]["max_creep_m"] < 5e-5
+    awake = engine.simulate(sc.replace(numerics={"sleep_ahead_m": 0})).summary
+    assert s["mean_torque_Nm"] == pytest.approx(awake["mean_torque_Nm"], rel=5e-3)
+    assert s["max_torque_Nm"] == pytest.approx(awake["max_torque_Nm"], rel=0.02)
 
 
 def test_full_rollup_converges_towards_theory():
