@@ -21,9 +21,13 @@ Measurements and what each change bought: bench/NOTES.md.
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import tempfile
 import time
+
+# headless pictures in the Table 2 study: MuJoCo picks its OpenGL backend when first imported
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco
 import numpy as np

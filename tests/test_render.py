@@ -62,3 +62,25 @@ def test_side_view_figure(tiny):
     import matplotlib.pyplot as plt
 
     plt.close(fig)
+
+
+def test_glfw_without_display_is_a_clear_error_not_an_abort():
+    # mujoco imported before quiltroll with MUJOCO_GL unset picks GLFW; without a display GLFW
+    # fails once and aborts the process on the next try (seen in a Table 2 study): the renderer
+    # refuses it up front with an error naming MUJOCO_GL
+    import os
+    import subprocess
+    import sys
+
+    code = ("import mujoco\n"
+            "from quiltroll import render\n"
+            "m = mujoco.MjModel.from_xml_string('<mujoco/>')\n"
+            "for _ in range(2):\n"
+            "    try:\n"
+            "        render._renderer(m, 8, 8)\n"
+            "    except RuntimeError as exc:\n"
+            "        print('refused:', exc)\n")
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "PYOPENGL_PLATFORM")}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.count("refused:") == 2 and "MUJOCO_GL" in out.stdout

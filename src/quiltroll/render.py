@@ -8,6 +8,8 @@ Headless rendering uses EGL (Mesa's software renderer on a machine without a GPU
 
 from __future__ import annotations
 
+import os
+import platform
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -76,6 +78,20 @@ def _cameras(rep: Replay, d: mujoco.MjData) -> dict[str, mujoco.MjvCamera]:
     return {"3d": iso, "side": side}
 
 
+def _renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """An offscreen renderer, or RuntimeError where GLFW would need a display it has not got.
+
+    MuJoCo picks its OpenGL backend when it is first imported: a program that imports ``mujoco``
+    before ``quiltroll`` (which defaults ``MUJOCO_GL`` to ``egl``) gets GLFW, and on a headless
+    machine GLFW fails once and then aborts the process on the next try.
+    """
+    backend = getattr(getattr(mujoco, "GLContext", None), "__module__", "")
+    if backend.endswith("glfw") and platform.system() == "Linux" and not os.environ.get("DISPLAY"):
+        raise RuntimeError("MuJoCo's GLFW backend needs a display: set MUJOCO_GL=egl (or osmesa) "
+                           "before mujoco is imported")
+    return mujoco.Renderer(model, height, width)
+
+
 def snapshots(rep: Replay, times_s, out_dir: str | Path, width: int = 640, height: int = 480) -> list[Path]:
     """PNG snapshots ``snap_{view}_t{time}.png`` of the 3D and side views at the saved states
     nearest to ``times_s``."""
@@ -84,7 +100,7 @@ def snapshots(rep: Replay, times_s, out_dir: str | Path, width: int = 640, heigh
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     files = []
-    with mujoco.Renderer(rep.built.model, height, width) as r:
+    with _renderer(rep.built.model, height, width) as r:
         for t in times_s:
             i = rep.index(t)
             d = rep.data_at(i)
@@ -125,7 +141,7 @@ def video(rep: Replay, path: str | Path, fps: float = 10.0, width: int = 640, he
     kw = {"fps": fps} if p.suffix != ".gif" else {"duration": 1.0 / fps}
     if p.suffix != ".gif":
         kw.update(codec="libx264", macro_block_size=8)
-    with mujoco.Renderer(rep.built.model, height, width) as r, iio2.get_writer(p, **kw) as w:
+    with _renderer(rep.built.model, height, width) as r, iio2.get_writer(p, **kw) as w:
         for i in range(len(rep.t_s)):
             d = rep.data_at(i)
             r.update_scene(d, camera=_cameras(rep, d)[view])
