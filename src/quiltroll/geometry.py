@@ -23,6 +23,9 @@ from quiltroll.errors import ScenarioError
 
 _ARC_SAMPLES = 4001
 
+_PROJECT_CHUNK = 1 << 20
+"""Points x segments evaluated at once by :meth:`RoofProfile.project`."""
+
 
 @dataclass(frozen=True)
 class Arc:
@@ -158,6 +161,12 @@ class RoofProfile:
         """
         p = np.atleast_2d(np.asarray(yz, dtype=float))
         a, d, dd = self._seg_a, self._seg_d, self._seg_dd
+        chunk = max(1, _PROJECT_CHUNK // len(a))
+        if len(p) > chunk:  # (points x segments) temporaries: bounded, ~8 MB each
+            parts = [self.project(p[i:i + chunk]) for i in range(0, len(p), chunk)]
+            shape = np.shape(yz)[:-1]
+            return (np.concatenate([u for u, _ in parts]).reshape(shape),
+                    np.concatenate([s for _, s in parts]).reshape(shape))
         # per point and segment: foot parameter t in [0, 1] and squared distance, (k, i) arrays
         ry = p[:, :1] - a[:, 0]
         rz = p[:, 1:] - a[:, 1]
