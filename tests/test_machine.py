@@ -109,11 +109,9 @@ def _towing_Nm(sc, ch, on):
 
 @pytest.fixture(scope="module")
 def light_frames():
-    # the whole quilt awake: the start-up (the motors' reflected rotor inertia, 62.5 kg m^2 each,
-    # brought to speed in 0.5 s: ~110 N m) presses the roll 6.5 mm into the roof with 0.5 kg
-    # frames, and 10.5 mm, past numerics.max_penetration_m, with the laid quilt asleep (it gives
-    # less). The default 4 kg frames run asleep (equal_motors).
-    return engine.simulate(_double(frame=LIGHT_FRAMES, numerics={"sleep_ahead_m": 0}), duration_s=4.0).channels
+    # (the double layout keeps the laid quilt awake by default: with it asleep, the start-up
+    # pressed the roll of these 0.5 kg frames 10.5 mm into the roof, 6.5 mm awake)
+    return engine.simulate(_double(frame=LIGHT_FRAMES), duration_s=4.0).channels
 
 
 def test_double_total_torque_matches_single_drive(light_frames):
@@ -121,7 +119,7 @@ def test_double_total_torque_matches_single_drive(light_frames):
     # frames' towing (0.65 N m), within 3 % (measured 9.09 vs 8.96 N m; the double layout adds the motors' reflected rotor
     # inertia, which only matters while accelerating, and a compliant shaft)
     single = engine.simulate(_double().replace(machine={"layout": "single"}, numerics={"sleep_ahead_m": 0}),
-                             duration_s=4.0).channels
+                             duration_s=4.0).channels  # awake, as the double layout is
     dbl = light_frames
     on = dbl["t_s"] > 2.0
     own = dbl["torque_Nm"][on].mean() - _towing_Nm(_double(frame=LIGHT_FRAMES), dbl, on)

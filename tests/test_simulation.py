@@ -58,6 +58,18 @@ def test_reduced_model_equals_the_full_grid(small_grid_run):
     assert np.abs(a - b).max() < 0.05 * b.max()
 
 
+def test_sleep_distance_auto():
+    # "auto": twice the theory's final roll radius (Eq. 13) plus two fragment lengths; by hand for
+    # the default: 2 sqrt(0.033^2 + 3.0 * 0.015 / pi) + 2 * 3.0 / 35 = 0.41973 m. The double
+    # layout keeps the quilt awake (docstring of quiltroll.sleeping.sleep_ahead_m)
+    from quiltroll.sleeping import sleep_ahead_m
+
+    sc = presets.default()
+    assert sleep_ahead_m(sc) == pytest.approx(2 * np.sqrt(0.033**2 + 3.0 * 0.015 / np.pi) + 2 * 3.0 / 35)
+    assert sleep_ahead_m(sc.replace(machine={"layout": "double"})) == 0.0
+    assert sleep_ahead_m(sc.replace(numerics={"sleep_ahead_m": 0.3})) == 0.3
+
+
 def test_sleeping_laid_quilt_carries_the_same_load(small_grid_run):
     # the laid quilt far up the roof sleeps (numerics.sleep_ahead_m, quiltroll.sleeping): most of
     # the 2 m quilt for these 12 s. Against the whole quilt awake, after the start-up (the awake

@@ -47,11 +47,18 @@ def sleep_ahead_m(sc: Scenario) -> float:
     """Distance [m] up the roof from the roll's contact beyond which laid fragments sleep (0: never).
 
     ``"auto"``: twice the theory's radius of the finished roll (Eq. 13) plus ``WAKE_ROWS``
-    fragment lengths, so every fragment the roll can touch is awake.
+    fragment lengths, so every fragment the roll can touch is awake; 0 (never) for the double
+    layout. There the start-up (each motor's reflected rotor inertia, 62.5 kg m^2 by default,
+    brought to speed within the ramp) presses the roll into the roof, and a sleeping laid quilt
+    gives less: with frames of 2 kg the deepest contact was 9.8 mm asleep against 3.4 mm
+    awake, and 1 kg frames diverged (6.6 mm awake; 4 kg, the default: 3.8 against 3.4 mm). Set a distance to
+    sleep it anyway.
     """
     value = sc.numerics.sleep_ahead_m
     if value != AUTO:
         return float(value)
+    if sc.machine.layout == "double":
+        return 0.0
     q = sc.quilt
     r_end = float(theory.spiral_radius_m(q.length_m, sc.shaft.radius_m, q.thickness_m))
     return 2.0 * r_end + WAKE_ROWS * q.row_length_m
