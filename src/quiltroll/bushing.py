@@ -119,6 +119,8 @@ class BushingSet:
                  root_i=None, root_j=None):
         self.bi = np.asarray(body_i, dtype=int)
         self.bj = np.asarray(body_j, dtype=int)
+        if len(np.unique(self.bi)) != len(self.bi) or len(np.unique(self.bj)) != len(self.bj):
+            raise ValueError("a body is the i (or the j) of two bushings: add_to() needs unique rows")
         self.rest = np.asarray(rest_offset, dtype=float)
         n = len(self.bi)
         self.k = np.broadcast_to(np.asarray(k_diag, dtype=float), (n, 6)).copy()
@@ -134,6 +136,8 @@ class BushingSet:
         self._bij = np.concatenate([self.bi, self.bj])
         self._cols = np.empty((n, 3, 6))  # [rj | dp | v_rel | w_rel] columns, one transform
         self._fcols = np.empty((n, 3, 2))
+        self._wi = np.empty((n, 6))
+        self._wj = np.empty((n, 6))
 
     def __len__(self) -> int:
         return len(self.bi)
@@ -216,3 +220,16 @@ class BushingSet:
         tw = world[:, :, 1]
         lever = _cross(0.5 * dp, fw)
         return -fw, -lever - tw, fw, tw - lever
+
+    def add_to(self, xfrc, xmat, xipos, cvel, subtree_com, dt: float, implicit: bool) -> None:
+        """Add the bushing wrenches of :meth:`wrench` to ``xfrc`` (MuJoCo's ``xfrc_applied``,
+        (nbody, 6): force, torque), one row per body (each body is ``i`` of at most one bushing
+        and ``j`` of at most one, so neither index set repeats)."""
+        fi, ti, fj, tj = self.wrench(xmat, xipos, cvel, subtree_com, dt, implicit)
+        wi, wj = self._wi, self._wj
+        wi[:, :3] = fi
+        wi[:, 3:] = ti
+        wj[:, :3] = fj
+        wj[:, 3:] = tj
+        xfrc[self.bi] += wi
+        xfrc[self.bj] += wj

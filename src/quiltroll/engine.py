@@ -133,6 +133,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     wound_at = q.length_m - sc.numerics.stop_margin_m
     theory_kw = theory.scenario_parameters(sc) | {"k": sc.theory.rolling_resistance_k}
     bush = b.bushings
+    has_bush = len(bush) > 0
     implicit = sc.numerics.bushing_integration == "implicit"
     xfrc = d.xfrc_applied
     sides = list(b.drives)
@@ -193,14 +194,10 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         else:
             d.ctrl[acts[0]] = signs[0] * prog.angle(t_next)
         mujoco.mj_step1(m, d)
-        if len(bush):
-            fi, ti, fj, tj = bush.wrench(d.xmat, d.xipos, d.cvel, d.subtree_com, dt, implicit)
-            xfrc[bush.bi, :3] += fi
-            xfrc[bush.bi, 3:] += ti
-            xfrc[bush.bj, :3] += fj
-            xfrc[bush.bj, 3:] += tj
+        if has_bush:
+            bush.add_to(xfrc, d.xmat, d.xipos, d.cvel, d.subtree_com, dt, implicit)
         mujoco.mj_step2(m, d)
-        if len(bush):
+        if has_bush:
             if laid is None:
                 xfrc[:] = 0.0
             else:
