@@ -12,6 +12,7 @@ ridge), which every arched greenhouse roof is, so that one convex collision body
 
 from __future__ import annotations
 
+import bisect
 import csv
 import math
 from dataclasses import dataclass
@@ -22,6 +23,9 @@ import numpy as np
 from quiltroll.errors import ScenarioError
 
 _ARC_SAMPLES = 4001
+
+_BLOCK = 64
+"""Polyline segments per block in the search of :meth:`RoofProfile.project` for one point."""
 
 _PROJECT_CHUNK = 1 << 20
 """Points x segments evaluated at once by :meth:`RoofProfile.project`."""
@@ -115,10 +119,24 @@ class RoofProfile:
         self._pts = pts
         self._slopes = slopes
         self._u = u
-        # segments of the polyline, for project()
+        # segments of the polyline, for project(); blocks of _BLOCK segments with a bounding
+        # circle each, to prune the search for one point
         self._seg_a = pts[:-1].copy()
         self._seg_d = np.diff(pts, axis=0)
         self._seg_dd = np.einsum("ij,ij->i", self._seg_d, self._seg_d)
+        self._seg_len = np.sqrt(self._seg_dd)
+        starts = np.arange(0, len(self._seg_a), _BLOCK)
+        self._block = [(i, min(i + _BLOCK, len(self._seg_a))) for i in starts]
+        centers, radii = [], []
+        for i0, i1 in self._block:
+            v = pts[i0:i1 + 1]
+            c = 0.5 * (v.min(axis=0) + v.max(axis=0))
+            centers.append(c)
+            radii.append(np.hypot(*(v - c).T).max())
+        self._block_c = np.array(centers)
+        self._block_r = np.array(radii)
+        self._u_list = u.tolist()
+        self._slope_list = list(slopes[: len(roof_yz)])
         # Slope just below the foot is 0 on the apron; keep the foot vertex' roof slope.
         self.foot_slope_rad = float(slope_rad[-1])
         self.ridge_slope_rad = float(slope_rad[0])
@@ -159,6 +177,8 @@ class RoofProfile:
         Returns ``(u_m, distance_m)``: arc position of the foot of the perpendicular, and the
         distance from the surface (positive above it).
         """
+        if np.ndim(yz) == 1:
+            return self._project_one(float(yz[0]), float(yz[1]))
         p = np.atleast_2d(np.asarray(yz, dtype=float))
         a, d, dd = self._seg_a, self._seg_d, self._seg_dd
         chunk = max(1, _PROJECT_CHUNK // len(a))
@@ -182,6 +202,49 @@ class RoofProfile:
         return u.reshape(shape), signed.reshape(shape)
 
 
+    def _project_one(self, py: float, pz: float) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`project` of one point, exact: the blocks of segments whose bounding circle
+        comes nearer than the best distance found so far are searched, nearest first."""
+        lb = np.hypot(py - self._block_c[:, 0], pz - self._block_c[:, 1]) - self._block_r
+        best = (math.inf, 0, 0.0, 0.0, 0.0)  # squared distance, segment, t, offsets y, z
+        for b in np.argsort(lb):
+            if lb[b] > 0 and lb[b] * lb[b] >= best[0]:
+                break
+            i0, i1 = self._block[b]
+            a, d, dd = self._seg_a[i0:i1], self._seg_d[i0:i1], self._seg_dd[i0:i1]
+            ry, rz = py - a[:, 0], pz - a[:, 1]
+            t = np.clip((ry * d[:, 0] + rz * d[:, 1]) / dd, 0.0, 1.0)
+            ey, ez = ry - t * d[:, 0], rz - t * d[:, 1]
+            e2 = ey * ey + ez * ez
+            j = int(np.argmin(e2))
+            if e2[j] < best[0]:
+                best = (float(e2[j]), i0 + j, float(t[j]), float(ey[j]), float(ez[j]))
+        _, i, t, ey, ez = best
+        u = self._u_list[i] + t * float(self._seg_len[i])
+        a = self._slope_one(u)
+        return np.asarray(u), np.asarray(-ey * math.sin(a) + ez * math.cos(a))
+
+    def _point_one(self, u: float) -> np.ndarray:
+        """:meth:`point` of one arc position."""
+        us = self._u_list
+        k = min(max(bisect.bisect_right(us, u) - 1, 0), len(us) - 2)
+        w = min(max((u - us[k]) / (us[k + 1] - us[k]), 0.0), 1.0)
+        return self._pts[k] + w * (self._pts[k + 1] - self._pts[k])
+
+    def _slope_one(self, u: float) -> float:
+        """:meth:`slope_rad` of one arc position."""
+        us = self._u_list
+        if u > self.roof_length_m:
+            return 0.0
+        n = len(self._slope_list)
+        if u <= us[0]:
+            return self._slope_list[0]
+        if u >= us[n - 1]:
+            return self._slope_list[n - 1]
+        k = bisect.bisect_right(us, u, 0, n) - 1
+        w = (u - us[k]) / (us[k + 1] - us[k])
+        return self._slope_list[k] + w * (self._slope_list[k + 1] - self._slope_list[k])
+
     def touch(self, center_yz) -> tuple[float, np.ndarray, float, float]:
         """Where a roll with axis at ``center_yz`` [m] touches the profile.
 
@@ -190,7 +253,7 @@ class RoofProfile:
         """
         u, dist = self.project(center_yz)
         u = float(u)
-        return u, self.point(u), float(self.slope_rad(u)), float(dist)
+        return u, self._point_one(u), self._slope_one(u), float(dist)
 
 
 def arc_profile(span_m: float, height_m: float, ridge_slope_rad: float, apron_m: float) -> RoofProfile:
