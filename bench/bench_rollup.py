@@ -13,7 +13,8 @@ default 3D <= 0.9 wall s per simulated s; the reduced 140-row roll-up < 10 s wal
 ``--table2``, the Table 2 study with the reduced model < 60 s wall.
 
     python bench/bench_rollup.py                  # about 4 minutes on 2 cores
-    python bench/bench_rollup.py --full --table2  # whole default 3D roll-up too (about 8 minutes more)
+    python bench/bench_rollup.py --full --table2  # whole default 3D roll-up too (about 5 minutes more)
+    python bench/bench_rollup.py --repeat 3       # the fastest of 3 runs of each case (the machine drifts)
 
 Measurements and what each change bought: bench/NOTES.md.
 """
@@ -39,8 +40,11 @@ TARGET_REDUCED140_WALL_S = 10.0
 TARGET_TABLE2_WALL_S = 60.0
 
 
-def bench(label: str, sc, duration_s: float | None, target: tuple[str, float] | None) -> dict:
-    res = engine.simulate(sc, duration_s=duration_s)
+def bench(label: str, sc, duration_s: float | None, target: tuple[str, float] | None, repeat: int = 1) -> dict:
+    """One case: the fastest of ``repeat`` runs (the runs are deterministic; only the wall time
+    differs, and on a shared machine it drifts)."""
+    runs = [engine.simulate(sc, duration_s=duration_s) for _ in range(repeat)]
+    res = min(runs, key=lambda r: r.summary["wall_s"])
     s = res.summary
     tq = res.channels["torque_Nm"]
     ratio = ""
@@ -68,16 +72,18 @@ def main() -> None:
     ap.add_argument("--sim-s", type=float, default=20.0, help="simulated seconds of the 3D case (default 20)")
     ap.add_argument("--full", action="store_true", help="the whole default 3D roll-up")
     ap.add_argument("--table2", action="store_true", help="also time the Table 2 study (reduced model, all cores)")
+    ap.add_argument("--repeat", type=int, default=1, help="runs of each case; the fastest is reported (default 1)")
     args = ap.parse_args()
     base = presets.default()
     red = base.replace(quilt={"grid": "reduced"})
     sim_3d = None if args.full else args.sim_s
     awake = {"numerics": {"sleep_ahead_m": 0}}
-    rows = [bench("default 3D (35 x 10)", base, sim_3d, ("per_sim", TARGET_3D_WALL_PER_SIM)),
-            bench("  same, all awake", base.replace(**awake), sim_3d, ("per_sim", TARGET_3D_WALL_PER_SIM)),
-            bench("reduced, 35 rows", red, None, None),
-            bench("reduced, 70 rows", red.replace(quilt={"rows": 70}), None, None),
-            bench("reduced, 140 rows", red.replace(quilt={"rows": 140}), None, ("wall", TARGET_REDUCED140_WALL_S))]
+    n = args.repeat
+    rows = [bench("default 3D (35 x 10)", base, sim_3d, ("per_sim", TARGET_3D_WALL_PER_SIM), n),
+            bench("  same, all awake", base.replace(**awake), sim_3d, ("per_sim", TARGET_3D_WALL_PER_SIM), n),
+            bench("reduced, 35 rows", red, None, None, n),
+            bench("reduced, 70 rows", red.replace(quilt={"rows": 70}), None, None, n),
+            bench("reduced, 140 rows", red.replace(quilt={"rows": 140}), None, ("wall", TARGET_REDUCED140_WALL_S), n)]
     print(f"quiltroll bench  mujoco {mujoco.__version__}  numpy {np.__version__}  "
           f"python {platform.python_version()}  {platform.machine()}")
     cols = ["case", "sim_s", "wall_s", "wall_per_sim", "steps_per_s", "contacts", "peak_Nm", "mean_Nm", "stop", "ratio"]
