@@ -197,11 +197,8 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         if has_bush:
             bush.add_to(xfrc, d.xmat, d.xipos, d.cvel, d.subtree_com, dt, implicit)
         mujoco.mj_step2(m, d)
-        if has_bush:
-            if laid is None:
-                xfrc[:] = 0.0
-            else:
-                xfrc[:] = laid.support
+        if has_bush:  # back to the sleepers' carried weight (or nothing) for the next step
+            xfrc[:] = 0.0 if laid is None else laid.support
         tau = signs * d.actuator_force[acts]
         omega = signs * d.actuator_velocity[acts]
         torque_acc += tau
@@ -331,7 +328,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         "final_rolled_length_m": float(channels["rolled_length_m"][-1]) if len(channels["t_s"]) else 0.0,
         "motor_work_J": work,
         "warnings": list(b.warnings),
-        "sleep": ({"ahead_m": ahead_m, "asleep_at_start": laid.n_asleep + laid.n_woken, "asleep_at_end": laid.n_asleep,
+        "sleep": ({"ahead_m": ahead_m, "asleep_at_start": laid.n_at_start, "asleep_at_end": laid.n_asleep,
                    "max_creep_m": laid.max_creep_m}
                   if laid is not None else {"ahead_m": 0.0}),
     })

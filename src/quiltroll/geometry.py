@@ -136,7 +136,7 @@ class RoofProfile:
         self._block_c = np.array(centers)
         self._block_r = np.array(radii)
         self._u_list = u.tolist()
-        self._slope_list = list(slopes[: len(roof_yz)])
+        self._slope_list = np.asarray(slopes[: len(roof_yz)], dtype=float).tolist()
         # Slope just below the foot is 0 on the apron; keep the foot vertex' roof slope.
         self.foot_slope_rad = float(slope_rad[-1])
         self.ridge_slope_rad = float(slope_rad[0])
@@ -195,7 +195,7 @@ class RoofProfile:
         ez = rz - t * d[:, 1]
         i = np.argmin(ey * ey + ez * ez, axis=1)
         k = np.arange(len(p))
-        u = self._u[i] + t[k, i] * np.sqrt(dd[i])
+        u = self._u[i] + t[k, i] * self._seg_len[i]
         n = self.normal(u)
         signed = ey[k, i] * n[:, 0] + ez[k, i] * n[:, 1]
         shape = np.shape(yz)[:-1]
@@ -224,26 +224,25 @@ class RoofProfile:
         a = self._slope_one(u)
         return np.asarray(u), np.asarray(-ey * math.sin(a) + ez * math.cos(a))
 
+    def _locate(self, u: float, n: int) -> tuple[int, float]:
+        """Interval ``k`` of the first ``n`` vertices holding arc position ``u`` and the weight of
+        vertex ``k + 1`` (both clamped to the ends)."""
+        us = self._u_list
+        k = min(max(bisect.bisect_right(us, u, 0, n) - 1, 0), n - 2)
+        return k, min(max((u - us[k]) / (us[k + 1] - us[k]), 0.0), 1.0)
+
     def _point_one(self, u: float) -> np.ndarray:
         """:meth:`point` of one arc position."""
-        us = self._u_list
-        k = min(max(bisect.bisect_right(us, u) - 1, 0), len(us) - 2)
-        w = min(max((u - us[k]) / (us[k + 1] - us[k]), 0.0), 1.0)
+        k, w = self._locate(u, len(self._u_list))
         return self._pts[k] + w * (self._pts[k + 1] - self._pts[k])
 
     def _slope_one(self, u: float) -> float:
-        """:meth:`slope_rad` of one arc position."""
-        us = self._u_list
+        """:meth:`slope_rad` of one arc position (0 on the apron)."""
+        sl = self._slope_list
         if u > self.roof_length_m:
             return 0.0
-        n = len(self._slope_list)
-        if u <= us[0]:
-            return self._slope_list[0]
-        if u >= us[n - 1]:
-            return self._slope_list[n - 1]
-        k = bisect.bisect_right(us, u, 0, n) - 1
-        w = (u - us[k]) / (us[k + 1] - us[k])
-        return self._slope_list[k] + w * (self._slope_list[k + 1] - self._slope_list[k])
+        k, w = self._locate(u, len(sl))
+        return sl[k + 1] if w == 1.0 else sl[k] + w * (sl[k + 1] - sl[k])
 
     def touch(self, center_yz) -> tuple[float, np.ndarray, float, float]:
         """Where a roll with axis at ``center_yz`` [m] touches the profile.

@@ -86,35 +86,33 @@ class LaidQuilt:
         self.weight = -np.asarray(model.opt.gravity) * model.body_mass[bodies, None]
         self.support = np.zeros((model.nbody, 6))
         self.asleep = np.zeros(len(bodies), dtype=bool)
-        self.n_woken = 0
+        self.n_at_start = 0
+        self.xipos0 = data.xipos[bodies].copy()
+        self.max_creep_m = 0.0
+
+    def _set(self, k: int, asleep: bool) -> None:
+        """Put fragment ``k`` to sleep or wake it: collision bits, joint damping, carried weight."""
+        m, g, dofs = self.model, self.geoms[k], self.dofs[k]
+        m.geom_contype[g] = 0 if asleep else self.bits[k][0]
+        m.geom_conaffinity[g] = 0 if asleep else self.bits[k][1]
+        m.dof_damping[dofs] = LOCK_DAMPING_NMS_RAD if asleep else self.damping[k]
+        self.support[self.body[k], :3] = self.weight[k] if asleep else 0.0
+        self.asleep[k] = asleep
 
     def start(self, u_roll_m: float) -> None:
         """Put every fragment farther than ``ahead_m`` up the roof from ``u_roll_m`` to sleep."""
-        m = self.model
         for k in np.flatnonzero(self.u_m < u_roll_m - self.ahead_m):
-            m.geom_contype[self.geoms[k]] = 0
-            m.geom_conaffinity[self.geoms[k]] = 0
-            m.dof_damping[self.dofs[k]] = LOCK_DAMPING_NMS_RAD
+            self._set(k, True)
             self.data.qvel[self.dofs[k]] = 0.0
-            self.support[self.body[k], :3] = self.weight[k]
-            self.asleep[k] = True
+        self.n_at_start = self.n_asleep
         self.xipos0 = self.data.xipos[self.body].copy()
-        self.max_creep_m = 0.0
 
     def update(self, u_roll_m: float) -> bool:
         """Wake the sleepers the roll (at ``u_roll_m``, the end farthest up) has come near; True if any."""
         wake = np.flatnonzero(self.asleep & (self.u_m >= u_roll_m - self.ahead_m))
-        if not len(wake):
-            return False
-        m = self.model
         for k in wake:
-            m.geom_contype[self.geoms[k]] = self.bits[k][0]
-            m.geom_conaffinity[self.geoms[k]] = self.bits[k][1]
-            m.dof_damping[self.dofs[k]] = self.damping[k]
-            self.support[self.body[k], :3] = 0.0
-            self.asleep[k] = False
-        self.n_woken += len(wake)
-        return True
+            self._set(k, False)
+        return len(wake) > 0
 
     def track_creep(self) -> None:
         """Update :attr:`max_creep_m`, the largest drift [m] of a sleeping fragment's centre of mass
