@@ -73,7 +73,7 @@ def test_force_is_minus_k_r_and_balances_momentum():
     disp = np.array([0.01, -0.02, 0.005])
     rv = np.array([0.01, -0.02, 0.03])
     xmat, xipos, cvel, root = _pair(disp, rv)
-    fi, ti, fj, tj = bs.wrench(xmat, xipos, cvel, root, 1e-3, implicit=False)
+    fi, ti, fj, tj = bs.wrench(xmat, xipos, cvel, root)
     np.testing.assert_allclose(fj[0], -np.array([100.0, 200.0, 300.0]) * disp)
     np.testing.assert_allclose(fi + fj, 0.0, atol=1e-12)
     # total moment about the origin vanishes (forces act at one point, couples are opposite)
@@ -94,25 +94,37 @@ def test_rigid_rotation_of_pair_gives_no_force():
     cvel[1:, :3] = omega
     # cvel's linear part is the velocity of the point at the root (the origin here): 0 for a
     # rigid rotation about the origin; j's COM then moves with omega x p_j
-    fi, ti, fj, tj = bs.wrench(xmat, xipos, cvel, np.zeros((3, 3)), 1e-3, implicit=False)
+    fi, ti, fj, tj = bs.wrench(xmat, xipos, cvel, np.zeros((3, 3)))
     np.testing.assert_allclose(fj, 0.0, atol=1e-12)
     np.testing.assert_allclose(tj, 0.0, atol=1e-12)
 
 
-def test_implicit_tends_to_explicit_for_small_step():
-    bs = _set(c=(0.5,) * 6)
-    xmat, xipos, cvel, root = _pair([0.01, 0.0, 0.0], [0.0, 0.0, 0.01], vel=(0.1, 0, 0))
-    fe = bs.wrench(xmat, xipos, cvel, root, 1e-3, implicit=False)[2]
-    fi = bs.wrench(xmat, xipos, cvel, root, 1e-9, implicit=True)[2]
-    np.testing.assert_allclose(fi, fe, rtol=1e-6)
-    # and is softer (never stiffer) at a large step
-    fbig = bs.wrench(xmat, xipos, cvel, root, 1e-1, implicit=True)[2]
-    assert abs(fbig[0, 0]) < abs(fe[0, 0])
+def _grows(k, c, w, dt, steps=4000):
+    """Step one coordinate q'' = -w (k q + c q') as MuJoCo does with an explicit force
+    (velocity first, then position) and say whether it blew up."""
+    q, v = 1.0, 0.0
+    for _ in range(steps):
+        v += dt * w * (-k * q - c * v)
+        q += dt * v
+        if abs(q) > 1e3:
+            return True
+    return False
 
 
-def test_critical_dt():
-    bs = _set()
-    assert bs.critical_dt() == pytest.approx(2 / math.sqrt(300.0))
+@pytest.mark.parametrize("c", [0.0, 0.05, 0.5])
+def test_critical_dt_is_where_the_stepped_oscillator_turns_unstable(c):
+    # the limit found by bisection on the stepped oscillator (a second method, no formula)
+    k = (100.0, 200.0, 300.0, 4.0, 5.0, 6.0)
+    w = np.array([[1.0, 1.0, 1.0, 2.0, 3.0, 40.0]])  # stiffest coordinate: K66 w = 240 (< 300)
+    bs = bushing.BushingSet([1], [2], [[0.3, 0, 0]], np.array(k), np.full(6, c), w)
+    lo, hi = 1e-4, 1.0
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        unstable = any(_grows(k[i], c, w[0, i], mid) for i in range(6))
+        lo, hi = (lo, mid) if unstable else (mid, hi)
+    assert bs.critical_dt() == pytest.approx(lo, rel=2e-3)
+    if c == 0.0:  # undamped: 2 / sqrt(max K w) = 2 / sqrt(300)
+        assert lo == pytest.approx(2 / math.sqrt(300.0), rel=2e-3)
 
 
 def test_rotation_vector_roundtrip():

@@ -1,6 +1,7 @@
 """Scenario defaults (the paper's values), overlay, validation errors, CLI error handling."""
 
 import math
+from pathlib import Path
 
 import pytest
 
@@ -13,10 +14,15 @@ def test_default_is_the_paper_setup(default_scenario):
     # Table 3
     assert (sc.greenhouse.length_m, sc.greenhouse.span_m, sc.greenhouse.ridge_height_m) == (3.0, 2.0, 1.5)
     assert (sc.shaft.mass_kg, sc.shaft.diameter_m, sc.drive.speed_deg_s) == (16.08, 0.066, 16.8)
-    # Table 2 case 1, Section 4.3 (350 fragments), Section 2 (E, mu)
+    # Table 2 case 1, Section 4.3 (350 fragments), Section 2 (mu)
     assert (sc.quilt.thickness_m, sc.quilt.length_m) == (0.015, 3.0)
     assert sc.quilt.rows * sc.quilt.columns == 350
-    assert (sc.quilt.youngs_modulus_Pa, sc.quilt.poisson_ratio) == (1.32e9, 0.35)
+    assert sc.quilt.poisson_ratio == 0.35
+    # the paper's E = 1.32 GPa (solid polypropylene) stays available as a named example, with
+    # Eq. 2's isotropic bending D = E h^3 / 12
+    paper = scenario.load(Path(__file__).parent.parent / "examples" / "paper_material.toml")
+    assert paper.quilt.youngs_modulus_Pa == 1.32e9
+    assert paper.quilt.bending_rigidity_Nm == pytest.approx(1.32e9 * 0.015**3 / 12)
     # 2.8 r/min = 16.8 deg/s (Section 4.3)
     assert 2.8 * 360 / 60 == pytest.approx(sc.drive.speed_deg_s)
 

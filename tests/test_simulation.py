@@ -146,12 +146,17 @@ def test_rolled_length_from_angle_converges_to_travel(refinement):
 
 
 def test_user_timestep_beyond_limit_warns_and_divergence_keeps_partial_results(tmp_path, capsys):
-    # explicit bushings at 2 ms on the paper's E = 1.32 GPa are far beyond the 1.9e-5 s limit
-    sc = _roof_only(columns=3).replace(numerics={"bushing_integration": "explicit", "timestep_s": 0.002})
+    # bushings 128x stiffer than the default felt (E = 320 MPa) at 2 ms are 6x beyond their
+    # 0.34 ms limit: the state blows up within 0.05 s. MuJoCo would reset it silently (clock back
+    # to 0, "stable") unless its auto-reset is off: the run must stop as diverged with the records
+    # up to then
+    sc = _roof_only(columns=3, youngs_modulus_Pa=3.2e8).replace(numerics={"timestep_s": 0.002})
     res = engine.simulate(sc, duration_s=5.0)
-    assert any("exceeds the stability limit" in w and "bushing" in w for w in res.summary["warnings"])
-    assert not res.summary["stable"] and res.summary["stop_reason"].startswith("diverged")
-    assert len(res.channels["t_s"]) > 0 and res.summary["sim_s"] < 5.0
+    assert any("exceeds the stability limit" in w for w in res.summary["warnings"])
+    assert not res.summary["stable"] and res.summary["stop_reason"].startswith("diverged: bad")
+    t = res.channels["t_s"]
+    assert len(t) > 0 and res.summary["sim_s"] < 5.0
+    assert np.all(np.diff(t) > 0) and res.summary["sim_s"] >= t[-1]  # the clock never restarted
     # the CLI says so, writes what it has and exits with 1
     f = tmp_path / "explicit.toml"
     f.write_text(sc.dumps())
@@ -159,14 +164,6 @@ def test_user_timestep_beyond_limit_warns_and_divergence_keeps_partial_results(t
     assert cli.main(["run", str(f), "--out", str(out), "--duration", "5", "--quiet"]) == 1
     assert (out / "timeseries.csv").exists() and (out / "summary.json").exists()
     assert "diverged" in capsys.readouterr().err
-
-
-def test_auto_timestep_honours_explicit_bushing_limit():
-    from quiltroll.model import build
-
-    b = build(_roof_only(columns=3).replace(numerics={"bushing_integration": "explicit"}))
-    assert b.dt_s == pytest.approx(min(b.dt_limits_s.values()))
-    assert b.dt_s < 1e-4 and not b.warnings
 
 
 def test_short_quilt_on_gentle_slope_does_not_sink_into_roof():

@@ -9,7 +9,10 @@ Stiffness models (:func:`stiffness_diagonal`):
 ``rectangular`` (default, the physics): Eq. 2 with the fragment's real rectangular section
 ``b x h``: ``A = b h``, bending ``I_y = b h^3/12`` (out of plane), ``I_z = h b^3/12`` (in
 plane), torsion ``J_t = beta(b/h) b h^3`` (Saint-Venant, thin-strip series), so
-``K = [EA/L, GA/L, GA/L, G J_t/L, E I_y/L, E I_z/L]``.
+``K = [EA/L, GA/L, GA/L, G_b J_t/L, E_b I_y/L, E I_z/L]``. A felt bends far more easily than its
+tensile modulus says (its fibres slide), so the out-of-plane terms take a bending modulus
+``E_b = 12 D / h^3`` from the measured rigidity D, and ``G_b = E_b / (2 (1 + mu))``; with
+``E_b = E`` (an isotropic plate) this is Eq. 2 as the paper writes it.
 
 ``circular``: Eq. 2 as printed: circular section of diameter ``D = h``, ``A = pi D^2/4``,
 ``I = pi D^4/64``, ``K44 = 2 G I/L``.
@@ -46,14 +49,18 @@ def torsion_constant_rect_m4(b_m: float, h_m: float) -> float:
 
 
 def stiffness_diagonal(model: str, youngs_Pa: float, poisson: float, length_m: float,
-                       row_length_m: float, thickness_m: float) -> np.ndarray:
+                       row_length_m: float, thickness_m: float,
+                       bending_modulus_Pa: float | None = None) -> np.ndarray:
     """Diagonal of the 6x6 bushing stiffness ``K`` (Eq. 2) for one lateral bushing.
 
     ``length_m`` L is the centre distance of the two fragments along the shaft [m];
-    ``row_length_m`` b their extent down the roof [m]; ``thickness_m`` h [m].
+    ``row_length_m`` b their extent down the roof [m]; ``thickness_m`` h [m];
+    ``bending_modulus_Pa`` E_b of the out-of-plane terms (``rectangular`` only; default E).
     Returns ``[K11, K22, K33]`` [N/m] and ``[K44, K55, K66]`` [N m/rad].
     """
     e, g, L = youngs_Pa, shear_modulus_Pa(youngs_Pa, poisson), length_m
+    e_b = e if bending_modulus_Pa is None else bending_modulus_Pa
+    g_b = shear_modulus_Pa(e_b, poisson)
     if model == "paper":
         return PAPER_K.copy()
     if model == "circular":
@@ -66,8 +73,8 @@ def stiffness_diagonal(model: str, youngs_Pa: float, poisson: float, length_m: f
         b, h = row_length_m, thickness_m
         area = b * h
         return np.array([e * area / L, g * area / L, g * area / L,
-                         g * torsion_constant_rect_m4(b, h) / L,
-                         e * b * h**3 / 12.0 / L, e * h * b**3 / 12.0 / L])
+                         g_b * torsion_constant_rect_m4(b, h) / L,
+                         e_b * b * h**3 / 12.0 / L, e * h * b**3 / 12.0 / L])
     raise ValueError(f"unknown stiffness model {model!r}")
 
 
@@ -106,8 +113,9 @@ class BushingSet:
     k_diag, c_diag : arrays (6,) or (n, 6)
         Stiffness [N/m, N m/rad] and damping [N s/m, N m s/rad] diagonals (Eq. 1).
     inv_mass : array (n, 6)
-        Effective inverse mass of each bushing coordinate [1/kg, 1/(kg m^2)] used by the
-        linearly implicit update and for the explicit stability limit (:meth:`critical_dt`).
+        Effective inverse mass of each bushing coordinate [1/kg, 1/(kg m^2)]: the diagonal of
+        ``J M^-1 J^T`` for the coordinate's Jacobian ``J`` (the model builder computes it from
+        MuJoCo's mass matrix), for the explicit stability limit (:meth:`critical_dt`).
     preload : array (6,), optional
         ``F0`` of Eq. 1 [N, N m].
     root_i, root_j : int arrays (n,), optional
@@ -132,7 +140,6 @@ class BushingSet:
         self._q = np.zeros((n, 6))  # coordinates, rates and forces of the last wrench()
         self._qd = np.zeros((n, 6))
         self._f = np.zeros((n, 6))
-        self._gain_dt = math.nan  # time step the cached implicit gains were made for
         self._bij = np.concatenate([self.bi, self.bj])
         self._cols = np.empty((n, 3, 6))  # [rj | dp | v_rel | w_rel] columns, one transform
         self._fcols = np.empty((n, 3, 2))
@@ -142,12 +149,43 @@ class BushingSet:
     def __len__(self) -> int:
         return len(self.bi)
 
+    def omega_rad_s(self) -> np.ndarray:
+        """Natural frequency :math:`\\omega = \\sqrt{K w}` [rad/s] of each coordinate (n, 6)."""
+        return np.sqrt(self.k * self.w)
+
     def critical_dt(self) -> float:
-        """Explicit stability limit :math:`2/\\omega_{max}`, :math:`\\omega^2 = K w` [s]."""
+        """Explicit stability limit [s] of the stiffest coordinate.
+
+        Each coordinate is a damped oscillator :math:`\\ddot q = -w (K q + C \\dot q)` stepped by
+        MuJoCo's semi-implicit Euler with the force explicit: stable for
+        :math:`\\omega\\,dt < 2 (\\sqrt{1 + \\zeta^2} - \\zeta)`, :math:`\\omega = \\sqrt{K w}`,
+        :math:`\\zeta = C w / (2 \\omega)` (undamped: :math:`2/\\omega`).
+        """
         if len(self) == 0:
             return math.inf
-        omega2 = (self.k * self.w).max()
-        return 2.0 / math.sqrt(omega2) if omega2 > 0 else math.inf
+        omega = self.omega_rad_s()
+        live = omega > 0
+        if not live.any():
+            return math.inf
+        zeta = self.c[live] * self.w[live] / (2.0 * omega[live])
+        return float((2.0 * (np.sqrt(1.0 + zeta**2) - zeta) / omega[live]).min())
+
+    def stiffness_summary(self) -> dict:
+        """Each component's stiffness (min, max over the bushings) and the fastest coordinate's
+        frequency, for ``summary.json``: ``K11``-``K33`` [N/m], ``K44``-``K66`` [N m/rad]."""
+        if len(self) == 0:
+            return {"count": 0}
+        lo, hi = self.k.min(axis=0), self.k.max(axis=0)
+        omega = self.omega_rad_s()
+        return {"count": len(self),
+                **{f"K{i}{i}": [float(lo[i - 1]), float(hi[i - 1])] for i in range(1, 7)},
+                "omega_max_rad_s": [float(x) for x in omega.max(axis=0)],
+                "critical_dt_s": self.critical_dt()}
+
+    @property
+    def coordinates(self) -> np.ndarray:
+        """Relative displacements [m] and rotations [rad] ``q`` (n, 6) of the last :meth:`wrench`."""
+        return self._q.copy()
 
     @property
     def energy_J(self) -> float:
@@ -159,16 +197,8 @@ class BushingSet:
         """Power [W] dissipated by the bushings' damping at the last :meth:`wrench` call (>= 0)."""
         return -float(np.einsum("ni,ni->", self._f - self.f0 + self.k * self._q, self._qd))
 
-    def _implicit_gains(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
-        if dt != self._gain_dt:
-            damp = self.c + dt * self.k
-            scale = 1.0 / (1.0 + dt * damp * self.w)
-            self._gains = (self.k * scale, damp * scale)
-            self._gain_dt = dt
-        return self._gains
-
-    def wrench(self, xmat, xipos, cvel, subtree_com, dt: float, implicit: bool):
-        """Bushing forces for the current state.
+    def wrench(self, xmat, xipos, cvel, subtree_com):
+        """Bushing forces of Eq. 1 for the current state, ``f = -K q - C v + F0``.
 
         Inputs are MuJoCo's ``data.xmat`` (nbody, 9), ``data.xipos`` (COMs), ``data.cvel``
         (nbody, 6: [rot, lin] at the subtree COM of each body's root) and ``data.subtree_com``;
@@ -177,9 +207,9 @@ class BushingSet:
         :attr:`energy_J` (stored elastic energy) and :attr:`power_W` (damping power, >= 0
         dissipated) refer to this call.
 
-        ``implicit``: linearly implicit (backward Euler) update of each coordinate with its
-        effective inverse mass ``w``: ``f = -(K q + D v) / (1 + dt D w)``, ``D = C + dt K``.
-        It reduces to Eq. 1 as ``dt^2 K w -> 0`` and stays stable for stiff ``K``.
+        The forces are explicit in the step (MuJoCo integrates them with the rest of the applied
+        forces), so a steady load ``F`` deflects each coordinate by exactly ``F / K``; the time
+        step must stay below :meth:`critical_dt` (the model builder sees to it).
         """
         n = len(self.bi)
         # one gather for both bodies of every bushing: rows [0, n) are i, [n, 2n) are j
@@ -205,11 +235,7 @@ class BushingSet:
         q[:, 3:] = rotation_vector(loc[:, :, :3])
         qd[:, :3] = loc[:, :, 4]
         qd[:, 3:] = loc[:, :, 5]
-        if implicit:
-            gk, gd = self._implicit_gains(dt)
-            f = -(gk * q + gd * qd) + self.f0
-        else:
-            f = -(self.k * q + self.c * qd) + self.f0
+        f = -(self.k * q + self.c * qd) + self.f0
         self._f = f
         # Wrench on j in world axes, applied at the midpoint of the two COMs; reaction on i.
         fc = self._fcols
@@ -221,11 +247,11 @@ class BushingSet:
         lever = _cross(0.5 * dp, fw)
         return -fw, -lever - tw, fw, tw - lever
 
-    def add_to(self, xfrc, xmat, xipos, cvel, subtree_com, dt: float, implicit: bool) -> None:
+    def add_to(self, xfrc, xmat, xipos, cvel, subtree_com) -> None:
         """Add the bushing wrenches of :meth:`wrench` to ``xfrc`` (MuJoCo's ``xfrc_applied``,
         (nbody, 6): force, torque), one row per body (each body is ``i`` of at most one bushing
         and ``j`` of at most one, so neither index set repeats)."""
-        fi, ti, fj, tj = self.wrench(xmat, xipos, cvel, subtree_com, dt, implicit)
+        fi, ti, fj, tj = self.wrench(xmat, xipos, cvel, subtree_com)
         wi, wj = self._wi, self._wj
         wi[:, :3] = fi
         wi[:, 3:] = ti

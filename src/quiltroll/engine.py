@@ -134,7 +134,6 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     theory_kw = theory.scenario_parameters(sc) | {"k": sc.theory.rolling_resistance_k}
     bush = b.bushings
     has_bush = len(bush) > 0
-    implicit = sc.numerics.bushing_integration == "implicit"
     xfrc = d.xfrc_applied
     sides = list(b.drives)
     acts = np.array([b.drives[k][0] for k in sides])
@@ -150,7 +149,8 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     j_k = m.jnt_stiffness[m.dof_jntid[jdofs]]
     j_b = m.dof_damping[jdofs]
     damping = m.dof_damping  # live: sleeping fragments' lock damping included
-    badqacc = mujoco.mjtWarning.mjWARN_BADQACC
+    bad_state = {mujoco.mjtWarning.mjWARN_BADQPOS: "position", mujoco.mjtWarning.mjWARN_BADQVEL: "velocity",
+                 mujoco.mjtWarning.mjWARN_BADQACC: "acceleration"}
     ledger = EnergyLedger() if energy else None
     jv = np.zeros(0)
     if energy:
@@ -195,7 +195,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
             d.ctrl[acts[0]] = signs[0] * prog.angle(t_next)
         mujoco.mj_step1(m, d)
         if has_bush:
-            bush.add_to(xfrc, d.xmat, d.xipos, d.cvel, d.subtree_com, dt, implicit)
+            bush.add_to(xfrc, d.xmat, d.xipos, d.cvel, d.subtree_com)
         mujoco.mj_step2(m, d)
         if has_bush:  # back to the sleepers' carried weight (or nothing) for the next step
             xfrc[:] = 0.0 if laid is None else laid.support
@@ -214,8 +214,9 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
             continue
         # --- record
         n_in = step % n_rec or n_rec
-        if not np.all(np.isfinite(d.qpos)) or d.warning[badqacc].number > 0:
-            stop_reason, stable = f"diverged: non-finite acceleration at t = {d.time:.3f} s", False
+        bad = [what for w, what in bad_state.items() if d.warning[w].number > 0]
+        if bad or not np.all(np.isfinite(d.qpos)):
+            stop_reason, stable = f"diverged: bad {' and '.join(bad or ['position'])} at t = {d.time:.3f} s", False
             break
         ncon = d.ncon
         pen = float(-d.contact.dist[:ncon].min()) if ncon else 0.0

@@ -64,7 +64,10 @@ class Quilt:
 
     ``width_m`` along the shaft [m]; ``length_m`` down the roof [m]; ``thickness_m`` [m];
     ``density_kg_m3`` bulk density [kg/m^3] (areal density = density x thickness);
-    ``youngs_modulus_Pa``, ``poisson_ratio`` for Eq. 2; ``rows`` fragments down the roof per
+    ``youngs_modulus_Pa`` in-plane (tensile) modulus and ``poisson_ratio`` for Eq. 2 [Pa, -];
+    ``bending_stiffness_Nm`` out-of-plane bending rigidity per unit width D [N m] (N m^2/m), or
+    "auto" for an isotropic plate's ``E h^3 / 12``: it sets the bushings' out-of-plane bending and
+    torsion and the stiffness of the hinges along each column; ``rows`` fragments down the roof per
     column; ``columns`` fragment columns across the width; ``grid`` "full" (``columns`` columns) or
     "reduced": one column carrying the full width (its mass, inertia and contact), which gives
     the full grid's torque curve when quilt and drive are symmetric across the width (allowed only
@@ -81,6 +84,7 @@ class Quilt:
     density_kg_m3: float = _f(0, 2000)
     youngs_modulus_Pa: float = _f(0, 1e12)
     poisson_ratio: float = _f(-1, 0.5, lo_open=True, hi_open=True)
+    bending_stiffness_Nm: float | str = _f(0, 1e6, lo_open=False, unit="N m", auto=True)
     rows: int = _i(2, 2000)
     columns: int = _i(1, 500)
     grid: str = _c("full", "reduced")
@@ -94,6 +98,13 @@ class Quilt:
     def areal_density_kg_m2(self) -> float:
         """Mass per unit area [kg/m^2] (the paper's rho in Eq. 8)."""
         return self.density_kg_m3 * self.thickness_m
+
+    @property
+    def bending_rigidity_Nm(self) -> float:
+        """Bending rigidity per unit width D [N m]: ``bending_stiffness_Nm``, or ``E h^3 / 12``."""
+        if self.bending_stiffness_Nm == AUTO:
+            return self.youngs_modulus_Pa * self.thickness_m**3 / 12.0
+        return float(self.bending_stiffness_Nm)
 
     @property
     def row_length_m(self) -> float:
@@ -240,8 +251,8 @@ class Numerics:
     """Integration settings.
 
     ``timestep_s`` [s] or "auto" (from the stiffest element); ``duration_s`` [s] or "auto";
-    ``stop_margin_m`` stop when this much quilt is left unrolled [m]; ``bushing_integration``
-    "implicit" or "explicit"; ``record_interval_s`` [s]; ``solver_iterations``;
+    ``stop_margin_m`` stop when this much quilt is left unrolled [m]; ``record_interval_s`` [s];
+    ``solver_iterations``;
     ``max_penetration_m`` contact depth counted as divergence [m]; ``sleep_ahead_m`` [m], "auto"
     or 0: laid quilt farther than this up the roof from the roll sleeps (:mod:`quiltroll.sleeping`).
     """
@@ -249,7 +260,6 @@ class Numerics:
     timestep_s: float | str = _f(0, 0.05, auto=True)
     duration_s: float | str = _f(0, 1e5, auto=True)
     stop_margin_m: float = _f(0, 100, lo_open=False)
-    bushing_integration: str = _c("implicit", "explicit")
     record_interval_s: float = _f(0, 10)
     solver_iterations: int = _i(1, 10000)
     max_penetration_m: float = _f(0, 1)

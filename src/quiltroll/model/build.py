@@ -316,6 +316,10 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
         frag_mass = q.areal_density_kg_m2 * h_scale[c] * rho_scale[c] * lx * ly
         joints = _walk_chain(profile, 0.5 * h + GAP_M, ly, nr)
         frames = [_frame(joints[r + 1] - joints[r]) for r in range(nr)]
+        # bending rigidity of the quilt along the column, lumped into each hinge: a strip of width
+        # lx bent over one row length ly, k = D lx / ly [N m/rad]; at rest flat (the laid quilt
+        # is bent to the roof's curvature by the angle between neighbouring chords)
+        k_hinge = q.bending_rigidity_Nm * h_scale[c] ** 3 * lx / ly
         x_c = -0.5 * q.width_m + (c + 0.5) * lx
         bits = _EVEN if c % 2 == 0 else _ODD
         parent = spec.worldbody
@@ -323,14 +327,16 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
             if r == 0:
                 pos, quat = [x_c, joints[0][0], joints[0][1]], _quat(frames[0])
             else:
-                pos, quat = [0.0, ly, 0.0], _quat(frames[r - 1].T @ frames[r])
+                rel = frames[r - 1].T @ frames[r]  # a turn about the hinge axis x
+                pos, quat = [0.0, ly, 0.0], _quat(rel)
             body = parent.add_body(name=f"frag_r{r:02d}_c{c:02d}", pos=pos, quat=quat)
             if r == 0:
                 body.add_joint(name=f"ridge_c{c:02d}", type=mujoco.mjtJoint.mjJNT_BALL,
                                damping=q.hinge_damping_Nms)
             else:
                 body.add_joint(name=f"hinge_r{r:02d}_c{c:02d}", type=mujoco.mjtJoint.mjJNT_HINGE,
-                               axis=[1, 0, 0], damping=q.hinge_damping_Nms)
+                               axis=[1, 0, 0], damping=q.hinge_damping_Nms, stiffness=k_hinge,
+                               springref=-math.atan2(rel[2, 1], rel[1, 1]))
             body.add_geom(name=f"geom_r{r:02d}_c{c:02d}", type=mujoco.mjtGeom.mjGEOM_BOX,
                           size=[0.5 * lx, 0.5 * ly, 0.5 * h], pos=[0, 0.5 * ly, 0], mass=frag_mass,
                           contype=bits, conaffinity=_WORLD | _SHAFT | bits, solref=solref,
@@ -355,33 +361,65 @@ def _add_drive(spec: mujoco.MjSpec, sc: Scenario) -> None:
     act.set_to_position(kp=sc.drive.servo_kp_Nm_rad, kv=sc.drive.servo_kv_Nms_rad)
 
 
-def _bushings(model: mujoco.MjModel, sc: Scenario, frag_body: np.ndarray) -> BushingSet:
-    """Lateral bushings between neighbouring columns of each row, at rest in the initial layout."""
+def coordinate_inverse_mass(model: mujoco.MjModel, data: mujoco.MjData, body_i: np.ndarray,
+                            body_j: np.ndarray) -> np.ndarray:
+    """Effective inverse mass [1/kg, 1/(kg m^2)] of each bushing coordinate, (n, 6).
+
+    The diagonal of ``J M^-1 J^T`` with ``J`` the Jacobian of the coordinate (relative velocity and
+    angular velocity of ``j`` against ``i`` at the midpoint of their centres, in ``i``'s axes), from
+    MuJoCo's mass matrix at the state in ``data`` (after :func:`mujoco.mj_forward`): the hinges,
+    ball joints and the tree of each column are in it, constraints and contacts are not (they only
+    lower it, so the stability limit taken from it is on the safe side).
+    """
+    nv = model.nv
+    jac = np.zeros((len(body_i), 6, nv))
+    jp_i, jr_i, jp_j, jr_j = (np.zeros((3, nv)) for _ in range(4))
+    for k, (i, j) in enumerate(zip(body_i, body_j)):
+        mid = 0.5 * (data.xipos[i] + data.xipos[j])
+        mujoco.mj_jac(model, data, jp_i, jr_i, mid, i)
+        mujoco.mj_jac(model, data, jp_j, jr_j, mid, j)
+        rot_t = data.xmat[i].reshape(3, 3).T
+        jac[k, :3] = rot_t @ (jp_j - jp_i)
+        jac[k, 3:] = rot_t @ (jr_j - jr_i)
+    rows = jac.reshape(-1, nv)
+    minv_jt = np.zeros_like(rows)
+    mujoco.mj_solveM(model, data, minv_jt, rows)
+    return np.einsum("ij,ij->i", rows, minv_jt).reshape(len(body_i), 6)
+
+
+def hinge_critical_dt(model: mujoco.MjModel, data: mujoco.MjData) -> float:
+    """Explicit stability limit ``2/omega`` [s] of the stiffest hinge spring (quilt bending),
+    ``omega^2 = k (M^-1)_dd`` from MuJoCo's mass matrix at the state in ``data`` (their damping is
+    implicit in ``implicitfast`` and only helps)."""
+    hinges = np.nonzero((model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE) & (model.jnt_stiffness > 0))[0]
+    hinges = [j for j in hinges if model.joint(j).name.startswith("hinge_")]
+    if not hinges:
+        return math.inf
+    dofs = model.jnt_dofadr[hinges]
+    unit = np.zeros((len(dofs), model.nv))
+    unit[np.arange(len(dofs)), dofs] = 1.0
+    minv = np.zeros_like(unit)
+    mujoco.mj_solveM(model, data, minv, unit)
+    omega = np.sqrt(model.jnt_stiffness[hinges] * minv[np.arange(len(dofs)), dofs])
+    return float(2.0 / omega.max())
+
+
+def _bushings(model: mujoco.MjModel, data: mujoco.MjData, sc: Scenario, frag_body: np.ndarray) -> BushingSet:
+    """Lateral bushings between neighbouring columns of each row, at rest in the initial layout
+    (``data``: the initial state after :func:`mujoco.mj_forward`)."""
     q = sc.quilt
     ly, lx, h = q.row_length_m, q.column_width_m, q.thickness_m
-    frag_mass = float(model.body_mass[frag_body].min())  # lightest fragment: conservative inverse mass
-    data = mujoco.MjData(model)
-    mujoco.mj_kinematics(model, data)
     bi = frag_body[:, :-1].reshape(-1)
     bj = frag_body[:, 1:].reshape(-1)
-    k_diag = stiffness_diagonal(q.stiffness_model, q.youngs_modulus_Pa, q.poisson_ratio, lx, ly, h)
+    k_diag = stiffness_diagonal(q.stiffness_model, q.youngs_modulus_Pa, q.poisson_ratio, lx, ly, h,
+                                bending_modulus_Pa=12.0 * q.bending_rigidity_Nm / h**3)
     rest = np.einsum("nki,nk->ni", data.xmat[bi].reshape(-1, 3, 3), data.xipos[bj] - data.xipos[bi])
-    inv_m = 1.0 / frag_mass
-    # Box inertia about the body axes (x along the shaft, y down the roof, z through the thickness).
-    inertia = frag_mass / 12.0 * np.array([[ly**2 + h**2, lx**2 + h**2, lx**2 + ly**2]])
-    # Effective inverse mass of each coordinate: both fragments, each shared by up to 2 bushings
-    # (mass splitting), with the lever arm of the shear forces applied at the midpoint.
-    share = 2.0 if q.n_columns > 2 else 1.0
-    w = np.empty((len(bi), 6))
-    w[:, 0] = 2 * share * inv_m
-    w[:, 1] = 2 * share * (inv_m + lx**2 / inertia[:, 2])
-    w[:, 2] = 2 * share * (inv_m + lx**2 / inertia[:, 1])
-    w[:, 3:] = 2 * share / inertia
+    w = coordinate_inverse_mass(model, data, bi, bj) if len(bi) else np.zeros((0, 6))
     return BushingSet(bi, bj, rest, k_diag, q.bushing_damping_s * k_diag, w,
                       root_i=model.body_rootid[bi], root_j=model.body_rootid[bj])
 
 
-def _timestep(sc: Scenario, bushings: BushingSet) -> tuple[float, dict[str, float], list[str]]:
+def _timestep(sc: Scenario, bushings: BushingSet, hinge_dt_s: float) -> tuple[float, dict[str, float], list[str]]:
     """Time step from the stiffest element; a warning if the user's step exceeds it."""
     # Largest admissible step of each element: explicit springs DT_SAFETY x 2/omega; soft
     # contacts timeconst/2 (below that MuJoCo silently stiffens them to 2 dt).
@@ -391,8 +429,10 @@ def _timestep(sc: Scenario, bushings: BushingSet) -> tuple[float, dict[str, floa
         limits["drive servo"] = DT_SAFETY * 2.0 / math.sqrt(sc.drive.servo_kp_Nm_rad / shaft_inertia)
     else:
         limits["shaft joints (2 b/k)"] = 2.0 * SHAFT_DAMP_S
-    if sc.numerics.bushing_integration == "explicit":
-        limits["bushing (explicit)"] = DT_SAFETY * bushings.critical_dt()
+    if len(bushings):
+        limits["bushing"] = DT_SAFETY * bushings.critical_dt()
+    if math.isfinite(hinge_dt_s):
+        limits["hinge bending spring"] = DT_SAFETY * hinge_dt_s
     dt_stable = min(limits.values())
     warnings = []
     if sc.numerics.timestep_s == AUTO:
@@ -425,6 +465,8 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     # with a 1.0 m quilt; 1.4 mm with libccd)
     if energy:
         opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    # a bad qpos, qvel or qacc must stop the run as diverged (engine), not reset it silently
+    opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     spec.compiler.autolimits = True
     solref = [sc.contact.timeconst_s, sc.contact.dampratio]
 
@@ -446,8 +488,10 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     model = spec.compile()
 
     frag_body = np.vectorize(lambda n: model.body(n).id)(names).astype(int)
-    bushings = _bushings(model, sc, frag_body)
-    dt, limits, warnings = _timestep(sc, bushings)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    bushings = _bushings(model, data, sc, frag_body)
+    dt, limits, warnings = _timestep(sc, bushings, hinge_critical_dt(model, data))
     model.opt.timestep = dt
     if q.n_columns == 1:
         # one chain of fragments: its mass matrix and contact Jacobian are dense (each fragment
