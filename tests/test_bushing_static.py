@@ -27,8 +27,9 @@ MATERIALS = {
 
 def _pair(quilt: dict):
     """The MuJoCo pair, its bushing (critically damped coordinates) and its automatic step."""
-    q = presets.default().replace(quilt=quilt).quilt
-    lx, ly, h = q.column_width_m, q.row_length_m, q.thickness_m
+    sc = presets.default().replace(quilt=quilt)
+    q = sc.quilt
+    lx, ly, h = q.column_width_m, float(sc.row_lengths_m[0]), q.thickness_m
     mass = q.areal_density_kg_m2 * lx * ly
     spec = mujoco.MjSpec()
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST

@@ -70,9 +70,21 @@ def test_table2_study_writes_cases_figures_table_and_report(tmp_path):
     assert t.loc["case1_t1.5cm_L300cm", "peak_Nm"] == t.loc["case3_t1.5cm_L300cm", "peak_Nm"]
 
 
-def test_convergence_study_table(tmp_path):
-    st = studies.convergence(tmp_path, _tiny(), rows=(35, 40), timesteps=("auto", 0.001), jobs=2, duration_s=2.0)
-    assert len(st.table) == 4
-    finest = st.table[(st.table["rows"] == 40) & (st.table["dt_ms"] == 1.0)].iloc[0]
-    assert finest["mean_Nm_vs_finest"] == pytest.approx(0.0)
-    assert (tmp_path / "convergence.png").exists() and (tmp_path / "report.md").exists()
+def test_convergence_study_compares_gradings(tmp_path):
+    base = _tiny()
+    st = studies.convergence(tmp_path, base, rows=(30, 40), timesteps=("auto",), gradings=("uniform", "roll"),
+                             jobs=2, duration_s=2.0)
+    t = st.table.set_index("case")
+    assert len(t) == 4 and set(t["grading"]) == {"uniform", "roll"}
+    # uniform rows are the quilt length over the count (hand); graded rows are shorter at the
+    # shaft than at the ridge, and not longer than the uniform ones everywhere
+    length_cm = base.quilt.length_m * 100
+    uni = t.loc["uniform_rows040_dtauto"]
+    assert uni["fragment_min_cm"] == pytest.approx(length_cm / 40) == pytest.approx(uni["fragment_max_cm"])
+    roll = t.loc["roll_rows040_dtauto"]
+    assert roll["fragment_min_cm"] < length_cm / 40 < roll["fragment_max_cm"]
+    # the coarsest case of each grading has nothing coarser to change from
+    assert np.isnan(t.loc["roll_rows030_dtauto", "mean_Nm_change"])
+    text = st.report_path.read_text()
+    assert "uniform rows: the last refinement" in text and "roll rows: the last refinement" in text
+    assert (tmp_path / "convergence.png").exists()

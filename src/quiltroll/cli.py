@@ -58,6 +58,14 @@ def _dt_list(text: str) -> tuple[float | str, ...]:
     return tuple(out)
 
 
+def _grading_list(text: str) -> tuple[str, ...]:
+    values = tuple(v.strip() for v in text.split(",") if v.strip())
+    bad = [v for v in values if v not in ("uniform", "roll")]
+    if bad or not values:
+        raise argparse.ArgumentTypeError(f"must be uniform and/or roll, comma-separated; got {text!r}")
+    return values
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="quiltroll", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -81,7 +89,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="table2: quilt grid of every case (default: reduced, one column of full width; "
                          "the cases are symmetric across the width)")
     st.add_argument("--rows", type=_int_list, default=(35, 70, 140), help="convergence: rows per column (35,70,140)")
-    st.add_argument("--dt", type=_dt_list, default=("auto", 0.001), help="convergence: time steps [s] (auto,0.001)")
+    st.add_argument("--dt", type=_dt_list, default=("auto",), help="convergence: time steps [s] (auto; e.g. auto,0.001)")
+    st.add_argument("--grading", type=_grading_list, default=("uniform", "roll"),
+                    help="convergence: row gradings (uniform,roll: equal rows, or rows graded to the roll)")
     st.add_argument("--columns", type=_int_list, default=(1,),
                     help="convergence: columns (default 1: one column of full width, exact for a symmetric quilt)")
     rn = sub.add_parser("render", help="snapshots, side view and animation of a run (headless)")
@@ -334,11 +344,12 @@ def _cmd_study(args) -> int:
         if len(args.columns) != 1:
             raise ScenarioError("--columns", "give one number of columns")
         base = base.replace(quilt={"columns": args.columns[0]})
-        for r in args.rows:  # validate every case before running any
-            for dt in args.dt:
-                base.replace(quilt={"rows": r}, numerics={"timestep_s": dt})
-        res = studies.convergence(out, base, rows=args.rows, timesteps=args.dt, jobs=args.jobs,
-                                  duration_s=args.duration, scheduler=args.scheduler)
+        for g in args.grading:  # validate every case before running any
+            for r in args.rows:
+                for dt in args.dt:
+                    base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
+        res = studies.convergence(out, base, rows=args.rows, timesteps=args.dt, gradings=tuple(args.grading),
+                                  jobs=args.jobs, duration_s=args.duration, scheduler=args.scheduler)
     print(res.table.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
     print(f"{args.name} study: {len(res.results)} cases in {res.wall_s:.0f} s wall -> {res.report_path}")
     return 0

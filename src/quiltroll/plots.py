@@ -64,14 +64,15 @@ def overlay_figure(channels: dict[str, dict], smoother, title: str = ""):
 
 
 def convergence_figure(table):
-    """Peak, smoothed peak and mean torque (and mean ratio to theory) against rows, per time step."""
+    """Peak, 1 s peak and mean torque (and mean ratio to theory) against rows, per grading and time step."""
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
-    for i, (dt, grp) in enumerate(table.groupby("dt_ms")):
+    for i, ((grading, dt), grp) in enumerate(table.groupby(["grading", "dt_ms"])):
         g = grp.sort_values("rows")
-        ax.plot(g["rows"], g["peak_Nm"], "o-", color=f"C{i}", label=f"peak, dt {dt:g} ms")
-        ax.plot(g["rows"], g["smoothed_peak_Nm"], "s--", color=f"C{i}", label=f"smoothed peak, dt {dt:g} ms")
-        ax.plot(g["rows"], g["mean_Nm"], "^:", color=f"C{i}", label=f"mean, dt {dt:g} ms")
-        ax2.plot(g["rows"], g["mean_ratio"], "o-", color=f"C{i}", label=f"dt {dt:g} ms")
+        tag = f"{grading}, dt {dt:.2g} ms"
+        ax.plot(g["rows"], g["peak_Nm"], "o-", color=f"C{i}", label=f"peak, {tag}")
+        ax.plot(g["rows"], g["peak_1s_Nm"], "s--", color=f"C{i}", label=f"1 s peak, {tag}")
+        ax.plot(g["rows"], g["mean_Nm"], "^:", color=f"C{i}", label=f"mean, {tag}")
+        ax2.plot(g["rows"], g["mean_ratio"], "o-", color=f"C{i}", label=tag)
     ax.plot(table["rows"], table["theory_peak_Nm"], "k-", lw=0.8, label="theory peak")
     ax2.axhline(1.0, color="k", lw=0.8)
     for a in (ax, ax2):
@@ -80,8 +81,8 @@ def convergence_figure(table):
         a.grid(alpha=0.3)
     ax.set_ylabel("torque [N m]")
     ax2.set_ylabel("mean torque / mean theory [-]")
-    ax.legend(fontsize=7)
-    ax2.legend(fontsize=8)
+    ax.legend(fontsize=6)
+    ax2.legend(fontsize=7)
     fig.tight_layout()
     return fig
 

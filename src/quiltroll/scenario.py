@@ -16,9 +16,15 @@ from typing import Any
 
 import tomli_w
 
+from quiltroll import grading
 from quiltroll.errors import ScenarioError
 
 AUTO = "auto"
+
+MIN_ROW_PER_THICKNESS = 0.5
+"""Shortest fragment allowed, in quilt thicknesses: below it a fragment is a post standing on the
+roof rather than a piece of sheet (graded rows near a thin shaft need fragments shorter than the
+quilt is thick)."""
 
 
 def _f(lo=None, hi=None, *, lo_open=True, hi_open=False, unit="", auto=False):
@@ -27,8 +33,8 @@ def _f(lo=None, hi=None, *, lo_open=True, hi_open=False, unit="", auto=False):
                            "unit": unit, "auto": auto})
 
 
-def _i(lo, hi=None):
-    return field(metadata={"kind": "int", "lo": lo, "hi": hi, "lo_open": False, "hi_open": False})
+def _i(lo, hi=None, *, auto=False):
+    return field(metadata={"kind": "int", "lo": lo, "hi": hi, "lo_open": False, "hi_open": False, "auto": auto})
 
 
 def _c(*choices):
@@ -68,7 +74,9 @@ class Quilt:
     ``bending_stiffness_Nm`` out-of-plane bending rigidity per unit width D [N m] (N m^2/m), or
     "auto" for an isotropic plate's ``E h^3 / 12``: it sets the bushings' out-of-plane bending and
     torsion and the stiffness of the hinges along each column; ``rows`` fragments down the roof per
-    column; ``columns`` fragment columns across the width; ``grid`` "full" (``columns`` columns) or
+    column, or "auto": the fewest whose angle on the roll is at most ``row_angle_deg`` [deg];
+    ``row_grading`` "uniform" (equal rows) or "roll" (each row spans the same angle of the roll
+    where it winds, :mod:`quiltroll.grading`); ``columns`` fragment columns across the width; ``grid`` "full" (``columns`` columns) or
     "reduced": one column carrying the full width (its mass, inertia and contact), which gives
     the full grid's torque curve when quilt and drive are symmetric across the width (allowed only
     then; ``columns`` is ignored); ``stiffness_model`` see
@@ -85,7 +93,9 @@ class Quilt:
     youngs_modulus_Pa: float = _f(0, 1e12)
     poisson_ratio: float = _f(-1, 0.5, lo_open=True, hi_open=True)
     bending_stiffness_Nm: float | str = _f(0, 1e6, lo_open=False, unit="N m", auto=True)
-    rows: int = _i(2, 2000)
+    rows: int | str = _i(2, 2000, auto=True)
+    row_grading: str = _c("uniform", "roll")
+    row_angle_deg: float = _f(0, 180, unit="deg")
     columns: int = _i(1, 500)
     grid: str = _c("full", "reduced")
     stiffness_model: str = _c("rectangular", "circular", "paper")
@@ -106,10 +116,6 @@ class Quilt:
             return self.youngs_modulus_Pa * self.thickness_m**3 / 12.0
         return float(self.bending_stiffness_Nm)
 
-    @property
-    def row_length_m(self) -> float:
-        """Fragment extent down the roof [m]."""
-        return self.length_m / self.rows
 
     @property
     def n_columns(self) -> int:
@@ -297,6 +303,21 @@ class Scenario:
     base_dir: str = "."
     """Directory that relative paths in the scenario (``profile_csv``) are resolved against."""
 
+    @property
+    def n_rows(self) -> int:
+        """Rows of fragments per column (``quilt.rows``, or the count "auto" resolves to)."""
+        q = self.quilt
+        if q.rows != AUTO:
+            return int(q.rows)
+        return grading.row_count(q.length_m, math.radians(q.row_angle_deg), q.row_grading,
+                                 self.shaft.radius_m, q.thickness_m)
+
+    @property
+    def row_lengths_m(self) -> "np.ndarray":
+        """Fragment lengths down the roof [m], from the ridge (row 0) to the shaft."""
+        q = self.quilt
+        return grading.row_lengths_m(q.length_m, self.n_rows, q.row_grading, self.shaft.radius_m, q.thickness_m)
+
     def to_dict(self) -> dict[str, dict[str, Any]]:
         return {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
 
@@ -399,9 +420,17 @@ def _check_consistency(sc: Scenario) -> None:
             "quilt.length_m",
             f"must be in (0, {prof.total_length_m:.3f}] m: roof {prof.roof_length_m:.3f} m plus apron "
             f"{gh.apron_m} m; got {q.length_m}")
-    if q.thickness_m > q.row_length_m:
-        raise ScenarioError("quilt.rows", f"must be in [2, {int(q.length_m / q.thickness_m)}] so that fragments are "
-                                          f"at least as long as the quilt is thick; got {q.rows}")
+    shortest = float(sc.row_lengths_m.min())
+    least = MIN_ROW_PER_THICKNESS * q.thickness_m
+    if shortest < least * (1 - 1e-9):
+        if q.rows == AUTO:
+            raise ScenarioError("quilt.row_angle_deg", f"must be large enough that the shortest fragment "
+                                f"({shortest * 100:.2f} cm) is at least half as long as the quilt is thick "
+                                f"({q.thickness_m * 100:.2f} cm); got {q.row_angle_deg}")
+        most = next((n for n in range(sc.n_rows, 1, -1) if grading.row_lengths_m(
+            q.length_m, n, q.row_grading, sc.shaft.radius_m, q.thickness_m).min() >= least * (1 - 1e-9)), 2)
+        raise ScenarioError("quilt.rows", f"must be in [2, {most}] so that every fragment is at least half as "
+                                          f"long as the quilt is thick; got {q.rows}")
     if sc.shaft.inner_diameter_m >= sc.shaft.diameter_m:
         raise ScenarioError("shaft.inner_diameter_m", f"must be in [0, {sc.shaft.diameter_m}) (shaft.diameter_m)")
     if q.grid == "reduced":

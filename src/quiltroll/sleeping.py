@@ -61,7 +61,7 @@ def sleep_ahead_m(sc: Scenario) -> float:
         return 0.0
     q = sc.quilt
     r_end = float(theory.spiral_radius_m(q.length_m, sc.shaft.radius_m, q.thickness_m))
-    return 2.0 * r_end + WAKE_ROWS * q.row_length_m
+    return 2.0 * r_end + WAKE_ROWS * float(sc.row_lengths_m.max())
 
 
 class LaidQuilt:

@@ -107,6 +107,7 @@ def case_row(name: str, res: Result, start_s: float = 3.0) -> dict:
         "t_peak_s": s["t_at_max_s"],
         "slope_peak_deg": s["slope_at_max_deg"],
         "smoothed_peak_Nm": float(sm[i]) if len(sm) else None,
+        "peak_1s_Nm": float(smoothed(ch, 1.0).max()) if len(sm) else None,
         "t_smoothed_peak_s": float(ch["t_s"][i]) if len(sm) else None,
         "slope_smoothed_peak_deg": float(ch["slope_deg"][i]) if len(sm) else None,
         "theory_peak_Nm": s["max_theory_torque_Nm"],
@@ -246,42 +247,53 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall) -
 
 
 def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35, 70, 140),
-                timesteps: tuple[float | str, ...] = ("auto", 0.001), jobs: int = 1,
-                duration_s: float | None = None, scheduler: str | None = None) -> StudyResult:
-    """The base scenario at each rows x time step; figures of how peak and mean torque converge."""
+                timesteps: tuple[float | str, ...] = ("auto", 0.001), gradings: tuple[str, ...] = ("uniform", "roll"),
+                jobs: int = 1, duration_s: float | None = None, scheduler: str | None = None) -> StudyResult:
+    """The base scenario at each row grading x rows x time step; how peak and mean torque converge.
+
+    ``*_change`` columns compare each case with the next coarser one of the same grading and time
+    step (refined once: ``rows`` from one entry to the next); ``*_vs_finest`` with the finest.
+    """
     wall0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    scenarios = {f"rows{r:03d}_dt{'auto' if dt == 'auto' else f'{float(dt) * 1e3:g}ms'}":
-                 base.replace(quilt={"rows": r}, numerics={"timestep_s": dt})
-                 for r in rows for dt in timesteps}
+    scenarios = {f"{g}_rows{r:03d}_dt{'auto' if dt == 'auto' else f'{float(dt) * 1e3:g}ms'}":
+                 base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
+                 for g in gradings for r in rows for dt in timesteps}
     results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler)
     table_rows = []
     for name, res in results.items():
         _save_case(out, name, scenarios[name], res)
-        table_rows.append({"rows": scenarios[name].quilt.rows, "dt_ms": res.summary["dt_s"] * 1e3,
-                           "fragment_cm": scenarios[name].quilt.row_length_m * 100, **case_row(name, res)})
-    table = pd.DataFrame(table_rows).sort_values(["rows", "dt_ms"], ascending=[True, False])
-    ref = table.sort_values(["rows", "dt_ms"], ascending=[False, True]).iloc[0]
-    for col in ("peak_Nm", "smoothed_peak_Nm", "mean_Nm"):
-        table[f"{col}_vs_finest"] = table[col] / ref[col] - 1.0
+        lengths = scenarios[name].row_lengths_m
+        table_rows.append({"grading": scenarios[name].quilt.row_grading, "rows": len(lengths),
+                           "dt_ms": res.summary["dt_s"] * 1e3, "fragment_min_cm": lengths.min() * 100,
+                           "fragment_max_cm": lengths.max() * 100, **case_row(name, res)})
+    table = pd.DataFrame(table_rows).sort_values(["grading", "dt_ms", "rows"], ascending=[False, False, True])
+    measures = ("peak_Nm", "peak_1s_Nm", "smoothed_peak_Nm", "mean_Nm")
+    for _, grp in table.groupby(["grading", "dt_ms"]):
+        finest = grp.iloc[-1]
+        for col in measures:
+            table.loc[grp.index, f"{col}_vs_finest"] = grp[col] / finest[col] - 1.0
+            table.loc[grp.index, f"{col}_change"] = grp[col] / grp[col].shift(1) - 1.0
     table.to_csv(out / "convergence.csv", index=False, float_format="%.4g")
     plots.save(plots.convergence_figure(table), out / "convergence.png")
     plots.save(plots.overlay_figure({n: results[n].channels for n in table["case"]}, smoothed,
                                     title="Drive torque by discretisation (smoothed over 2 s)"), out / "curves.png")
     wall = time.perf_counter() - wall0
-    cols = [("case", "case", ""), ("rows", "rows", "d"), ("fragment_cm", "fragment [cm]", ".2f"),
-            ("dt_ms", "dt [ms]", ".2f"), ("peak_Nm", "peak [N m]", ".2f"), ("smoothed_peak_Nm", "smoothed peak", ".2f"),
-            ("mean_Nm", "mean [N m]", ".3f"), ("mean_ratio", "mean sim/theory", ".3f"),
-            ("mean_abs_dev_Nm", "mean abs dev [N m]", ".2f"), ("ripple_std_Nm", "ripple std [N m]", ".2f"),
-            ("peak_Nm_vs_finest", "peak vs finest", "+.1%"), ("mean_Nm_vs_finest", "mean vs finest", "+.1%"),
-            ("rollup_s", "roll-up [s]", ".1f"), ("wall_s", "wall [s]", ".0f")]
-    coarse = table[table["rows"] == min(rows)]
-    advice = (f"Finest case: {ref['case']}. The paper's 350 fragments ({min(rows)} rows here if the base is the "
-              f"default) are {coarse['mean_Nm_vs_finest'].iloc[0]:+.1%} off in mean torque and "
-              f"{coarse['peak_Nm_vs_finest'].iloc[0]:+.1%} in raw peak against the finest case. "
-              "Choose the discretisation where the next refinement changes the mean by less than your tolerance; "
-              "the time-step rows show whether 2 ms (auto) is converged for each.")
+    cols = [("case", "case", ""), ("rows", "rows", "d"), ("fragment_min_cm", "fragment min [cm]", ".2f"),
+            ("fragment_max_cm", "max [cm]", ".2f"), ("dt_ms", "dt [ms]", ".2f"), ("peak_Nm", "peak [N m]", ".2f"),
+            ("peak_Nm_change", "change", "+.1%"), ("peak_1s_Nm", "1 s peak", ".2f"),
+            ("peak_1s_Nm_change", "change", "+.1%"), ("mean_Nm", "mean [N m]", ".3f"),
+            ("mean_Nm_change", "change", "+.1%"), ("mean_ratio", "mean sim/theory", ".3f"),
+            ("theory_peak_Nm", "theory peak", ".2f"), ("rollup_s", "roll-up [s]", ".1f"), ("wall_s", "wall [s]", ".0f")]
+    worst = {}
+    for g, grp in table.groupby("grading"):
+        last = grp.sort_values("rows").iloc[-1]
+        worst[g] = max(abs(last[f"{c}_change"]) for c in ("peak_Nm", "peak_1s_Nm", "mean_Nm")) if len(grp) > 1 else None
+    advice = ("'change' is the change from the next coarser case of the same grading and time step. "
+              + " ".join(f"{g} rows: the last refinement changed peak, 1 s peak and mean by at most {w:.1%}."
+                         for g, w in worst.items() if w is not None and np.isfinite(w))
+              + " Choose the discretisation where the next refinement changes them by less than your tolerance.")
     sections = [
         ("Summary", f"Base scenario resolved below; {len(results)} runs on {jobs} worker(s), wall {wall:.0f} s.\n\n"
                     + report.md_table(table.to_dict("records"), cols) + "\n\n" + advice),

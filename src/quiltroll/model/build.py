@@ -96,13 +96,15 @@ class Built:
         return np.mean([self.end_yz(data, side) for side in self.ends], axis=0)
 
 
-def _walk_chain(profile: RoofProfile, offset_m: float, link_m: float, n_links: int) -> np.ndarray:
-    """Joint points (n_links + 1, 2) on the roof's offset curve, spaced exactly ``link_m`` apart."""
-    u = np.linspace(0.0, profile.total_length_m, max(20000, 40 * n_links))
+def _walk_chain(profile: RoofProfile, offset_m: float, links_m: np.ndarray) -> np.ndarray:
+    """Joint points (len(links_m) + 1, 2) on the roof's offset curve, link ``k`` ``links_m[k]`` [m]
+    after the point before it."""
+    links_m = np.asarray(links_m, dtype=float)
+    u = np.linspace(0.0, profile.total_length_m, max(20000, 40 * len(links_m)))
     curve = profile.point(u) + offset_m * profile.normal(u)
     pts = [curve[0]]
     k = 0
-    for _ in range(n_links):
+    for link_m in links_m:
         p = pts[-1]
         dist = np.hypot(*(curve[k:] - p).T)
         idx = np.nonzero(dist >= link_m)[0]
@@ -307,35 +309,38 @@ def column_scales(q) -> tuple[np.ndarray, np.ndarray]:
 def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: list[float]) -> np.ndarray:
     """Fragment columns: chains hanging from the ridge, each tied to the shaft. Returns names (rows, cols)."""
     q = sc.quilt
-    nr, nc = q.rows, q.n_columns
-    ly, lx = q.row_length_m, q.column_width_m
+    lengths = sc.row_lengths_m
+    nr, nc = len(lengths), q.n_columns
+    lx = q.column_width_m
     h_scale, rho_scale = column_scales(q)
     names = np.empty((nr, nc), dtype=object)
     for c in range(nc):
         h = q.thickness_m * h_scale[c]
-        frag_mass = q.areal_density_kg_m2 * h_scale[c] * rho_scale[c] * lx * ly
-        joints = _walk_chain(profile, 0.5 * h + GAP_M, ly, nr)
+        joints = _walk_chain(profile, 0.5 * h + GAP_M, lengths)
         frames = [_frame(joints[r + 1] - joints[r]) for r in range(nr)]
         # bending rigidity of the quilt along the column, lumped into each hinge: a strip of width
-        # lx bent over one row length ly, k = D lx / ly [N m/rad]; at rest flat (the laid quilt
-        # is bent to the roof's curvature by the angle between neighbouring chords)
-        k_hinge = q.bending_rigidity_Nm * h_scale[c] ** 3 * lx / ly
+        # lx bent over the distance of the two fragment centres, k = D lx / l [N m/rad]; at rest
+        # flat (the laid quilt is bent to the roof's curvature by the angle between the chords)
+        d_col = q.bending_rigidity_Nm * h_scale[c] ** 3
         x_c = -0.5 * q.width_m + (c + 0.5) * lx
         bits = _EVEN if c % 2 == 0 else _ODD
         parent = spec.worldbody
         for r in range(nr):
+            ly = lengths[r]
+            frag_mass = q.areal_density_kg_m2 * h_scale[c] * rho_scale[c] * lx * ly
             if r == 0:
                 pos, quat = [x_c, joints[0][0], joints[0][1]], _quat(frames[0])
             else:
                 rel = frames[r - 1].T @ frames[r]  # a turn about the hinge axis x
-                pos, quat = [0.0, ly, 0.0], _quat(rel)
+                pos, quat = [0.0, lengths[r - 1], 0.0], _quat(rel)
             body = parent.add_body(name=f"frag_r{r:02d}_c{c:02d}", pos=pos, quat=quat)
             if r == 0:
                 body.add_joint(name=f"ridge_c{c:02d}", type=mujoco.mjtJoint.mjJNT_BALL,
                                damping=q.hinge_damping_Nms)
             else:
                 body.add_joint(name=f"hinge_r{r:02d}_c{c:02d}", type=mujoco.mjtJoint.mjJNT_HINGE,
-                               axis=[1, 0, 0], damping=q.hinge_damping_Nms, stiffness=k_hinge,
+                               axis=[1, 0, 0], damping=q.hinge_damping_Nms,
+                               stiffness=d_col * lx / (0.5 * (lengths[r - 1] + ly)),
                                springref=-math.atan2(rel[2, 1], rel[1, 1]))
             body.add_geom(name=f"geom_r{r:02d}_c{c:02d}", type=mujoco.mjtGeom.mjGEOM_BOX,
                           size=[0.5 * lx, 0.5 * ly, 0.5 * h], pos=[0, 0.5 * ly, 0], mass=frag_mass,
@@ -351,7 +356,7 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
             shaft_body = "shaft"
         eq = spec.add_equality(name=f"tie_c{c:02d}", type=mujoco.mjtEq.mjEQ_CONNECT,
                                objtype=mujoco.mjtObj.mjOBJ_BODY, name1=names[nr - 1, c], name2=shaft_body)
-        eq.data[0:3] = [0.0, ly, 0.0]
+        eq.data[0:3] = [0.0, lengths[-1], 0.0]
     return names
 
 
@@ -387,39 +392,37 @@ def coordinate_inverse_mass(model: mujoco.MjModel, data: mujoco.MjData, body_i: 
     return np.einsum("ij,ij->i", rows, minv_jt).reshape(len(body_i), 6)
 
 
-def hinge_critical_dt(model: mujoco.MjModel, data: mujoco.MjData) -> float:
-    """Explicit stability limit ``2/omega`` [s] of the stiffest hinge spring (quilt bending),
-    ``omega^2 = k (M^-1)_dd`` from MuJoCo's mass matrix at the state in ``data`` (their damping is
-    implicit in ``implicitfast`` and only helps)."""
-    hinges = np.nonzero((model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE) & (model.jnt_stiffness > 0))[0]
-    hinges = [j for j in hinges if model.joint(j).name.startswith("hinge_")]
-    if not hinges:
-        return math.inf
-    dofs = model.jnt_dofadr[hinges]
-    unit = np.zeros((len(dofs), model.nv))
-    unit[np.arange(len(dofs)), dofs] = 1.0
-    minv = np.zeros_like(unit)
-    mujoco.mj_solveM(model, data, minv, unit)
-    omega = np.sqrt(model.jnt_stiffness[hinges] * minv[np.arange(len(dofs)), dofs])
-    return float(2.0 / omega.max())
-
-
 def _bushings(model: mujoco.MjModel, data: mujoco.MjData, sc: Scenario, frag_body: np.ndarray) -> BushingSet:
     """Lateral bushings between neighbouring columns of each row, at rest in the initial layout
     (``data``: the initial state after :func:`mujoco.mj_forward`)."""
     q = sc.quilt
-    ly, lx, h = q.row_length_m, q.column_width_m, q.thickness_m
+    lx, h = q.column_width_m, q.thickness_m
     bi = frag_body[:, :-1].reshape(-1)
     bj = frag_body[:, 1:].reshape(-1)
-    k_diag = stiffness_diagonal(q.stiffness_model, q.youngs_modulus_Pa, q.poisson_ratio, lx, ly, h,
-                                bending_modulus_Pa=12.0 * q.bending_rigidity_Nm / h**3)
+    # each row's bushings on that row's section (bi, bj run row by row)
+    k_row = np.array([stiffness_diagonal(q.stiffness_model, q.youngs_modulus_Pa, q.poisson_ratio, lx, ly, h,
+                                         bending_modulus_Pa=12.0 * q.bending_rigidity_Nm / h**3)
+                      for ly in sc.row_lengths_m])
+    k_diag = np.repeat(k_row, frag_body.shape[1] - 1, axis=0)
     rest = np.einsum("nki,nk->ni", data.xmat[bi].reshape(-1, 3, 3), data.xipos[bj] - data.xipos[bi])
     w = coordinate_inverse_mass(model, data, bi, bj) if len(bi) else np.zeros((0, 6))
     return BushingSet(bi, bj, rest, k_diag, q.bushing_damping_s * k_diag, w,
                       root_i=model.body_rootid[bi], root_j=model.body_rootid[bj])
 
 
-def _timestep(sc: Scenario, bushings: BushingSet, hinge_dt_s: float) -> tuple[float, dict[str, float], list[str]]:
+def _implicit_hinge_springs(model: mujoco.MjModel, dt: float) -> None:
+    """Add the damping ``dt k`` to every sprung quilt hinge: MuJoCo's ``implicitfast`` integrates
+    dof damping implicitly, and a spring ``k`` stepped explicitly with the damping ``c + dt k``
+    taken implicitly is exactly backward Euler for it, stable at any step (the hinge springs are
+    stiff for short rows: ``omega`` grows as ``1 / l^2``). The statics are unchanged; the extra
+    damping is ``zeta = omega dt / 2`` of a resolved bending mode."""
+    hinge = mujoco.mjtJoint.mjJNT_HINGE
+    for j in range(model.njnt):
+        if model.jnt_type[j] == hinge and model.jnt_stiffness[j] > 0 and model.joint(j).name.startswith("hinge_"):
+            model.dof_damping[model.jnt_dofadr[j]] += dt * model.jnt_stiffness[j]
+
+
+def _timestep(sc: Scenario, bushings: BushingSet) -> tuple[float, dict[str, float], list[str]]:
     """Time step from the stiffest element; a warning if the user's step exceeds it."""
     # Largest admissible step of each element: explicit springs DT_SAFETY x 2/omega; soft
     # contacts timeconst/2 (below that MuJoCo silently stiffens them to 2 dt).
@@ -431,8 +434,6 @@ def _timestep(sc: Scenario, bushings: BushingSet, hinge_dt_s: float) -> tuple[fl
         limits["shaft joints (2 b/k)"] = 2.0 * SHAFT_DAMP_S
     if len(bushings):
         limits["bushing"] = DT_SAFETY * bushings.critical_dt()
-    if math.isfinite(hinge_dt_s):
-        limits["hinge bending spring"] = DT_SAFETY * hinge_dt_s
     dt_stable = min(limits.values())
     warnings = []
     if sc.numerics.timestep_s == AUTO:
@@ -475,7 +476,7 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     # Initial layout: joint points on the roof offset by half a thickness + gap; the shaft sits on
     # the quilt's lower end (the layer to be wound lies between roll and roof), on its thickest column.
     h_max = q.thickness_m * float(column_scales(q)[0].max())
-    end = _walk_chain(profile, 0.5 * h_max + GAP_M, q.row_length_m, q.rows)[-1]
+    end = _walk_chain(profile, 0.5 * h_max + GAP_M, sc.row_lengths_m)[-1]
     u_end0 = float(profile.project(end)[0])
     center0 = end + (0.5 * h_max + GAP_M + sc.shaft.radius_m) * profile.normal(u_end0)
     if double:
@@ -491,8 +492,9 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     bushings = _bushings(model, data, sc, frag_body)
-    dt, limits, warnings = _timestep(sc, bushings, hinge_critical_dt(model, data))
+    dt, limits, warnings = _timestep(sc, bushings)
     model.opt.timestep = dt
+    _implicit_hinge_springs(model, dt)
     if q.n_columns == 1:
         # one chain of fragments: its mass matrix and contact Jacobian are dense (each fragment
         # hangs from all those above it), and MuJoCo's sparse path (chosen from nv >= 60) is the
