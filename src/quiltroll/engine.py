@@ -19,6 +19,7 @@ import numpy as np
 
 from quiltroll import theory
 from quiltroll.drive import RAMP_S, reference_angle_rad
+from quiltroll.felt_contact import FeltContacts
 from quiltroll.model import Built, build
 from quiltroll.result import CHANNEL_UNITS, DOUBLE_CHANNEL_UNITS, Result, summarize
 from quiltroll.scenario import AUTO, Scenario
@@ -135,6 +136,9 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     bush = b.bushings
     has_bush = len(bush) > 0
     xfrc = d.xfrc_applied
+    max_pen = sc.max_penetration_m
+    felt = (FeltContacts(*b.felt_compliance, q.compression_exponent, dt, sc.contact.dampratio)
+            if b.felt_compliance is not None else None)
     sides = list(b.drives)
     acts = np.array([b.drives[k][0] for k in sides])
     signs = np.array([b.drives[k][1] for k in sides])
@@ -194,6 +198,8 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         else:
             d.ctrl[acts[0]] = signs[0] * prog.angle(t_next)
         mujoco.mj_step1(m, d)
+        if felt is not None:
+            felt.apply(m, d)
         if has_bush:
             bush.add_to(xfrc, d.xmat, d.xipos, d.cvel, d.subtree_com)
         mujoco.mj_step2(m, d)
@@ -285,7 +291,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         if progress is not None and d.time >= next_progress:
             progress(d.time, duration_s)
             next_progress = d.time + 0.5
-        if pen > sc.numerics.max_penetration_m:
+        if pen > max_pen:
             stop_reason, stable = (f"diverged: penetration {pen * 1e3:.1f} mm > numerics.max_penetration_m "
                                    f"at t = {d.time:.3f} s"), False
             break
@@ -326,6 +332,10 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         "fragments": int(sc.n_rows * q.n_columns),
         "bushings": len(bush),
         "bushing_stiffness": bush.stiffness_summary(),
+        "felt_contacts": ({"compression_modulus_Pa": q.compression_modulus_Pa, "points_per_step":
+                           felt.points / max(1, int(round(d.time / dt))),
+                           "capped_fraction": felt.capped / felt.points if felt.points else 0.0}
+                          if felt is not None else None),
         "mean_contacts": float(channels["contacts"].mean()) if len(channels["contacts"]) else 0.0,
         "final_rolled_length_m": float(channels["rolled_length_m"][-1]) if len(channels["t_s"]) else 0.0,
         "motor_work_J": work,

@@ -4,8 +4,11 @@ A rigid fragment wound onto the roll is a chord of it: it spans an angle ``l / r
 so a row that winds onto the small radius near the shaft must be short and one that winds last,
 onto the full roll, may be long. ``"roll"`` grading gives every row the same angle ``phi`` on the
 spiral at the place where it winds (Eq. 9-11, with the spiral started at the midline of the
-first layer, ``r0 + delta/2``): the row boundaries, counted from the quilt's lower end, are
-``S(k phi)`` with :func:`quiltroll.theory.rolled_length_m`. ``"uniform"`` rows are all
+first layer, ``r0 + delta/2``), but no row shorter than ``min_length_m`` (the quilt's thickness:
+a felt does not bend on a shorter length, and shorter rigid fragments are posts that the roll
+pushed through one another): counted from the quilt's lower end, boundary ``k + 1`` is
+``max(s_k + min_length, S(theta(s_k) + phi))`` with :func:`quiltroll.theory.rolled_length_m`,
+``phi`` chosen so that the last one is the quilt's length. ``"uniform"`` rows are all
 ``length / rows`` long.
 
 The number of rows is either given, or "auto": the fewest rows whose angle on the roll is at
@@ -32,32 +35,62 @@ def wound_angle_rad(length_m: float, shaft_radius_m: float, thickness_m: float) 
     return float(theory.spiral_angle_rad(length_m, r0, thickness_m))
 
 
+def _roll_boundaries(length_m: float, angle_rad: float, r0: float, thickness_m: float,
+                     min_length_m: float) -> np.ndarray:
+    """Boundaries from the lower end, each row ``angle_rad`` of the spiral or ``min_length_m``,
+    until the quilt's length is reached (the last boundary may pass it)."""
+    out = [0.0]
+    while out[-1] < length_m * (1 - 1e-12):
+        theta = float(theory.spiral_angle_rad(out[-1], r0, thickness_m))
+        nxt = float(theory.rolled_length_m(theta + angle_rad, r0, thickness_m))
+        out.append(max(out[-1] + min_length_m, nxt))
+    return np.array(out)
+
+
 def row_count(length_m: float, angle_rad: float, grading: str, shaft_radius_m: float,
-              thickness_m: float) -> int:
-    """Fewest rows (at least 2) whose angle on the roll is at most ``angle_rad`` everywhere."""
+              thickness_m: float, min_length_m: float = 0.0) -> int:
+    """Fewest rows (at least 2) whose angle on the roll is at most ``angle_rad`` everywhere (rows
+    held at ``min_length_m`` excepted)."""
+    r0 = spiral_start_radius_m(shaft_radius_m, thickness_m)
     if grading == "roll":
-        n = wound_angle_rad(length_m, shaft_radius_m, thickness_m) / angle_rad
-    else:  # the first row, on the smallest radius, spans the widest angle: at most S(angle) long
-        r0 = spiral_start_radius_m(shaft_radius_m, thickness_m)
-        n = length_m / float(theory.rolled_length_m(angle_rad, r0, thickness_m))
-    return max(2, int(math.ceil(n - 1e-9)))
+        return max(2, len(_roll_boundaries(length_m, angle_rad, r0, thickness_m, min_length_m)) - 1)
+    # uniform: the first row, on the smallest radius, spans the widest angle: at most S(angle) long
+    first = max(float(theory.rolled_length_m(angle_rad, r0, thickness_m)), min_length_m)
+    return max(2, int(math.ceil(length_m / first - 1e-9)))
 
 
 def boundaries_m(length_m: float, rows: int, grading: str, shaft_radius_m: float,
-                 thickness_m: float) -> np.ndarray:
+                 thickness_m: float, min_length_m: float = 0.0) -> np.ndarray:
     """Row boundaries (rows + 1) [m] along the quilt, from its lower end (tied to the shaft)."""
     if grading == "uniform":
         return np.linspace(0.0, length_m, rows + 1)
     if grading != "roll":
         raise ValueError(f"unknown row grading {grading!r}")
     r0 = spiral_start_radius_m(shaft_radius_m, thickness_m)
-    theta = np.linspace(0.0, wound_angle_rad(length_m, shaft_radius_m, thickness_m), rows + 1)
-    s = np.asarray(theory.rolled_length_m(theta, r0, thickness_m), dtype=float)
-    s[0], s[-1] = 0.0, length_m
+    if rows * min_length_m >= length_m:  # every row at the floor: uniform
+        return np.linspace(0.0, length_m, rows + 1)
+
+    def walk(angle: float) -> list[float]:
+        out = [0.0]
+        for _ in range(rows):
+            theta = float(theory.spiral_angle_rad(out[-1], r0, thickness_m))
+            out.append(max(out[-1] + min_length_m, float(theory.rolled_length_m(theta + angle, r0, thickness_m))))
+        return out
+
+    # the angle whose last row ends at the quilt's length (the end grows with the angle): bisection
+    lo, hi = 0.0, 2.0 * wound_angle_rad(length_m, shaft_radius_m, thickness_m) / rows
+    while walk(hi)[-1] < length_m:
+        hi *= 2.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if walk(mid)[-1] < length_m else (lo, mid)
+    s = np.array(walk(hi))
+    s[-1] = length_m
     return s
 
 
 def row_lengths_m(length_m: float, rows: int, grading: str, shaft_radius_m: float,
-                  thickness_m: float) -> np.ndarray:
+                  thickness_m: float, min_length_m: float = 0.0) -> np.ndarray:
     """Fragment lengths (rows,) [m] in build order: from the ridge (row 0) to the shaft."""
-    return np.diff(boundaries_m(length_m, rows, grading, shaft_radius_m, thickness_m))[::-1].copy()
+    b = boundaries_m(length_m, rows, grading, shaft_radius_m, thickness_m, min_length_m)
+    return np.diff(b)[::-1].copy()

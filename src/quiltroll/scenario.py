@@ -21,10 +21,10 @@ from quiltroll.errors import ScenarioError
 
 AUTO = "auto"
 
-MIN_ROW_PER_THICKNESS = 0.5
-"""Shortest fragment allowed, in quilt thicknesses: below it a fragment is a post standing on the
-roof rather than a piece of sheet (graded rows near a thin shaft need fragments shorter than the
-quilt is thick)."""
+MIN_ROW_PER_THICKNESS = 1.0
+"""Shortest fragment, in quilt thicknesses: a felt does not bend on a shorter length, and shorter
+rigid fragments are posts (measured: graded rows down to 1.0 and 0.5 cm on a 1.5 cm quilt let the
+shaft push through a wound fragment within 9-30 s). Graded rows are held at it near the shaft."""
 
 
 def _f(lo=None, hi=None, *, lo_open=True, hi_open=False, unit="", auto=False):
@@ -73,7 +73,11 @@ class Quilt:
     ``youngs_modulus_Pa`` in-plane (tensile) modulus and ``poisson_ratio`` for Eq. 2 [Pa, -];
     ``bending_stiffness_Nm`` out-of-plane bending rigidity per unit width D [N m] (N m^2/m), or
     "auto" for an isotropic plate's ``E h^3 / 12``: it sets the bushings' out-of-plane bending and
-    torsion and the stiffness of the hinges along each column; ``rows`` fragments down the roof per
+    torsion and the stiffness of the hinges along each column; ``compression_modulus_Pa``
+    through-thickness compression modulus E_c [Pa] that sets the stiffness of every contact of a
+    fragment (:mod:`quiltroll.felt_contact`), or 0 for MuJoCo's contacts of
+    ``contact.timeconst_s``; ``compression_exponent`` b of its stiffening, the thickness falling as
+    ``P^-b`` under high pressure; ``rows`` fragments down the roof per
     column, or "auto": the fewest whose angle on the roll is at most ``row_angle_deg`` [deg];
     ``row_grading`` "uniform" (equal rows) or "roll" (each row spans the same angle of the roll
     where it winds, :mod:`quiltroll.grading`); ``columns`` fragment columns across the width; ``grid`` "full" (``columns`` columns) or
@@ -93,6 +97,8 @@ class Quilt:
     youngs_modulus_Pa: float = _f(0, 1e12)
     poisson_ratio: float = _f(-1, 0.5, lo_open=True, hi_open=True)
     bending_stiffness_Nm: float | str = _f(0, 1e6, lo_open=False, unit="N m", auto=True)
+    compression_modulus_Pa: float = _f(0, 1e9, lo_open=False, unit="Pa")
+    compression_exponent: float = _f(0, 2, unit="")
     rows: int | str = _i(2, 2000, auto=True)
     row_grading: str = _c("uniform", "roll")
     row_angle_deg: float = _f(0, 180, unit="deg")
@@ -259,7 +265,8 @@ class Numerics:
     ``timestep_s`` [s] or "auto" (from the stiffest element); ``duration_s`` [s] or "auto";
     ``stop_margin_m`` stop when this much quilt is left unrolled [m]; ``record_interval_s`` [s];
     ``solver_iterations``;
-    ``max_penetration_m`` contact depth counted as divergence [m]; ``sleep_ahead_m`` [m], "auto"
+    ``max_penetration_m`` contact depth counted as divergence [m], or "auto": the quilt's
+    thickness (a felt contact compresses at most a layer's thickness); ``sleep_ahead_m`` [m], "auto"
     or 0: laid quilt farther than this up the roof from the roll sleeps (:mod:`quiltroll.sleeping`).
     """
 
@@ -268,7 +275,7 @@ class Numerics:
     stop_margin_m: float = _f(0, 100, lo_open=False)
     record_interval_s: float = _f(0, 10)
     solver_iterations: int = _i(1, 10000)
-    max_penetration_m: float = _f(0, 1)
+    max_penetration_m: float | str = _f(0, 1, auto=True)
     sleep_ahead_m: float | str = _f(0, 1000, lo_open=False, auto=True)
 
 
@@ -304,19 +311,27 @@ class Scenario:
     """Directory that relative paths in the scenario (``profile_csv``) are resolved against."""
 
     @property
+    def max_penetration_m(self) -> float:
+        """Contact depth [m] counted as divergence (``numerics.max_penetration_m``, "auto": the
+        quilt's thickness)."""
+        value = self.numerics.max_penetration_m
+        return self.quilt.thickness_m if value == AUTO else float(value)
+
+    @property
     def n_rows(self) -> int:
         """Rows of fragments per column (``quilt.rows``, or the count "auto" resolves to)."""
         q = self.quilt
         if q.rows != AUTO:
             return int(q.rows)
         return grading.row_count(q.length_m, math.radians(q.row_angle_deg), q.row_grading,
-                                 self.shaft.radius_m, q.thickness_m)
+                                 self.shaft.radius_m, q.thickness_m, MIN_ROW_PER_THICKNESS * q.thickness_m)
 
     @property
     def row_lengths_m(self) -> "np.ndarray":
         """Fragment lengths down the roof [m], from the ridge (row 0) to the shaft."""
         q = self.quilt
-        return grading.row_lengths_m(q.length_m, self.n_rows, q.row_grading, self.shaft.radius_m, q.thickness_m)
+        return grading.row_lengths_m(q.length_m, self.n_rows, q.row_grading, self.shaft.radius_m, q.thickness_m,
+                                     MIN_ROW_PER_THICKNESS * q.thickness_m)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         return {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
@@ -420,17 +435,11 @@ def _check_consistency(sc: Scenario) -> None:
             "quilt.length_m",
             f"must be in (0, {prof.total_length_m:.3f}] m: roof {prof.roof_length_m:.3f} m plus apron "
             f"{gh.apron_m} m; got {q.length_m}")
-    shortest = float(sc.row_lengths_m.min())
-    least = MIN_ROW_PER_THICKNESS * q.thickness_m
-    if shortest < least * (1 - 1e-9):
-        if q.rows == AUTO:
-            raise ScenarioError("quilt.row_angle_deg", f"must be large enough that the shortest fragment "
-                                f"({shortest * 100:.2f} cm) is at least half as long as the quilt is thick "
-                                f"({q.thickness_m * 100:.2f} cm); got {q.row_angle_deg}")
-        most = next((n for n in range(sc.n_rows, 1, -1) if grading.row_lengths_m(
-            q.length_m, n, q.row_grading, sc.shaft.radius_m, q.thickness_m).min() >= least * (1 - 1e-9)), 2)
-        raise ScenarioError("quilt.rows", f"must be in [2, {most}] so that every fragment is at least half as "
-                                          f"long as the quilt is thick; got {q.rows}")
+    most = int(q.length_m / (MIN_ROW_PER_THICKNESS * q.thickness_m) + 1e-9)
+    if sc.n_rows > most:
+        where = "quilt.row_angle_deg" if q.rows == AUTO else "quilt.rows"
+        raise ScenarioError(where, f"must give at most {most} rows, so that every fragment is at least as long "
+                                   f"as the quilt is thick; got {sc.n_rows} rows")
     if sc.shaft.inner_diameter_m >= sc.shaft.diameter_m:
         raise ScenarioError("shaft.inner_diameter_m", f"must be in [0, {sc.shaft.diameter_m}) (shaft.diameter_m)")
     if q.grid == "reduced":

@@ -24,6 +24,7 @@ import mujoco
 import numpy as np
 
 from quiltroll.bushing import BushingSet, stiffness_diagonal
+from quiltroll.felt_contact import face_compliance
 from quiltroll.geometry import RoofProfile, build_profile, offset_path
 from quiltroll.machine import HOUSING_MASS_FRACTION, GearMotor, TubeSection
 from quiltroll.scenario import AUTO, Scenario
@@ -68,7 +69,8 @@ class Built:
     shaft end's position is read: ``("qpos", (iy, iz))`` offsets from ``shaft_center0`` or
     ``("site", id)``; ``drives`` maps each side to ``(actuator id, sign)``, the sign converting
     the actuator force and velocity to winding-positive; ``twist_dofs``, ``bend_dofs`` (pairs y, z) the compliant shaft's junction
-    dofs (double layout).
+    dofs (double layout); ``felt_compliance`` each fragment face's compliance and depth (ngeom,)
+    for :class:`quiltroll.felt_contact.FeltContacts` (None: MuJoCo's contacts).
     """
 
     model: mujoco.MjModel
@@ -85,6 +87,7 @@ class Built:
     drives: dict[str, tuple[int, float]]
     twist_dofs: list[int]
     bend_dofs: list[tuple[int, int]]
+    felt_compliance: tuple[np.ndarray, np.ndarray] | None = None
 
     def end_yz(self, data: mujoco.MjData, side: str) -> np.ndarray:
         """Position (y, z) [m] of a shaft end ("left"/"right"; "mid" in the single layout)."""
@@ -517,6 +520,11 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
         ends = {"mid": ("qpos", (qadr("shaft_y"), qadr("shaft_z")))}
         drives = {"mid": (model.actuator("drive").id, -1.0)}
         twist, bend = [], []
+    felt = None
+    if q.compression_modulus_Pa > 0:
+        geoms = np.array([model.geom(f"geom_r{r:02d}_c{c:02d}").id for r in range(frag_body.shape[0])
+                          for c in range(frag_body.shape[1])])
+        felt = face_compliance(model, geoms, q.compression_modulus_Pa)
     return Built(model=model, spec=spec, profile=profile, frag_body=frag_body, bushings=bushings,
                  dt_s=dt, dt_limits_s=limits, shaft_center0=center0, u_end0_m=u_end0, warnings=warnings,
-                 ends=ends, drives=drives, twist_dofs=twist, bend_dofs=bend)
+                 ends=ends, drives=drives, twist_dofs=twist, bend_dofs=bend, felt_compliance=felt)
