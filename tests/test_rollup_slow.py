@@ -35,12 +35,15 @@ def test_default_3d_rollup_is_stable_and_matches_reduced_model():
 
 
 def test_full_rollup_converges_towards_theory():
-    # Table 2 case 4 (200 cm quilt on the roof), one column: the mean torque over the whole
-    # roll-up approaches the quasi-static theory as the rows are refined (measured: 1.24x at 35,
-    # 1.10x at 70 rows) and the ripple about the theory shrinks
+    # Table 2 case 4 (200 cm quilt on the roof), one column, with the paper's free revolute joints
+    # (no bending stiffness: the quasi-static theory has none): the mean torque over the whole
+    # roll-up approaches the theory as the rows are refined (measured: 1.24x at 35, 1.056x at 130
+    # rows) and the ripple about the theory shrinks (2.50 -> 1.23 N m). With the felt's bending
+    # (D = 0.02 N m, the default) the finer rows bend over the quilt's leading edge once a turn
+    # and the ripple grows instead (2.29 -> 2.98 N m): the theory does not describe that.
     ratios, ripple = {}, {}
     for rows in (35, 70, 130):
-        sc = presets.default().replace(quilt={"length_m": 2.0, "columns": 1, "rows": rows},
+        sc = presets.default().replace(quilt={"length_m": 2.0, "columns": 1, "rows": rows, "bending_stiffness_Nm": 0.0},
                                        greenhouse={"apron_m": 0.0})
         res = engine.simulate(sc)
         assert res.summary["stable"] and res.summary["stop_reason"] == "wound"

@@ -4,9 +4,8 @@ A rigid fragment wound onto the roll is a chord of it: it spans an angle ``l / r
 so a row that winds onto the small radius near the shaft must be short and one that winds last,
 onto the full roll, may be long. ``"roll"`` grading gives every row the same angle ``phi`` on the
 spiral at the place where it winds (Eq. 9-11, with the spiral started at the midline of the
-first layer, ``r0 + delta/2``), but no row shorter than ``min_length_m`` (the quilt's thickness:
-a felt does not bend on a shorter length, and shorter rigid fragments are posts that the roll
-pushed through one another): counted from the quilt's lower end, boundary ``k + 1`` is
+first layer, ``r0 + delta/2``), but no row shorter than ``min_length_m`` (the quilt's thickness,
+:data:`quiltroll.scenario.MIN_ROW_PER_THICKNESS`): counted from the quilt's lower end, boundary ``k + 1`` is
 ``max(s_k + min_length, S(theta(s_k) + phi))`` with :func:`quiltroll.theory.rolled_length_m`,
 ``phi`` chosen so that the last one is the quilt's length. ``"uniform"`` rows are all
 ``length / rows`` long.

@@ -64,16 +64,24 @@ def overlay_figure(channels: dict[str, dict], smoother, title: str = ""):
 
 
 def convergence_figure(table):
-    """Peak, 1 s peak and mean torque (and mean ratio to theory) against rows, per grading and time step."""
+    """Peak, 1 s peak and mean torque (and mean ratio to theory) against rows, per grading and time
+    step; cases that diverged are crosses at their partial values, off the lines."""
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
+    done = ~table["stop"].astype(str).str.startswith("diverged")
     for i, ((grading, dt), grp) in enumerate(table.groupby(["grading", "dt_ms"])):
         g = grp.sort_values("rows")
+        ok = g[done[g.index]]
         tag = f"{grading}, dt {dt:.2g} ms"
-        ax.plot(g["rows"], g["peak_Nm"], "o-", color=f"C{i}", label=f"peak, {tag}")
-        ax.plot(g["rows"], g["peak_1s_Nm"], "s--", color=f"C{i}", label=f"1 s peak, {tag}")
-        ax.plot(g["rows"], g["mean_Nm"], "^:", color=f"C{i}", label=f"mean, {tag}")
-        ax2.plot(g["rows"], g["mean_ratio"], "o-", color=f"C{i}", label=tag)
-    ax.plot(table["rows"], table["theory_peak_Nm"], "k-", lw=0.8, label="theory peak")
+        ax.plot(ok["rows"], ok["peak_Nm"], "o-", color=f"C{i}", label=f"peak, {tag}")
+        ax.plot(ok["rows"], ok["peak_1s_Nm"], "s--", color=f"C{i}", label=f"1 s peak, {tag}")
+        ax.plot(ok["rows"], ok["mean_Nm"], "^:", color=f"C{i}", label=f"mean, {tag}")
+        ax2.plot(ok["rows"], ok["mean_ratio"], "o-", color=f"C{i}", label=tag)
+        bad = g[~done[g.index]]
+        if len(bad):
+            ax.plot(bad["rows"], bad["peak_1s_Nm"], "x", color=f"C{i}", ms=9, label=f"diverged (1 s peak so far), {tag}")
+    finished = table[done]
+    if len(finished):
+        ax.axhline(float(finished["theory_peak_Nm"].max()), color="k", lw=0.8, label="theory peak")
     ax2.axhline(1.0, color="k", lw=0.8)
     for a in (ax, ax2):
         a.set_xscale("log")

@@ -22,9 +22,11 @@ from quiltroll.errors import ScenarioError
 AUTO = "auto"
 
 MIN_ROW_PER_THICKNESS = 1.0
-"""Shortest fragment, in quilt thicknesses: a felt does not bend on a shorter length, and shorter
-rigid fragments are posts (measured: graded rows down to 1.0 and 0.5 cm on a 1.5 cm quilt let the
-shaft push through a wound fragment within 9-30 s). Graded rows are held at it near the shaft."""
+"""Shortest fragment, in quilt thicknesses: a felt does not bend on a shorter length, and rigid
+fragments about as short as the quilt is thick fail (measured on the default, one column: graded
+rows down to 0.5 cm sank 15 mm into the roll by 28 s; 200 uniform rows of 1.5 cm sank 11 mm at
+93 s; with felt contacts, 150 graded rows held at 1.5 cm near the shaft 15 mm at 30 s). Graded
+rows are held at it near the shaft."""
 
 
 def _f(lo=None, hi=None, *, lo_open=True, hi_open=False, unit="", auto=False):
