@@ -54,3 +54,27 @@ def test_full_rollup_converges_towards_theory():
     assert ratios[130] < ratios[70] < ratios[35]
     assert ripple[130] < ripple[35]
     assert abs(ratios[130] - 1.0) < abs(ratios[70] - 1.0)
+
+
+def test_graded_and_uniform_rows_wind_the_same_curve():
+    # the roof from points with a 48 mm shaft (examples/thin_shaft_points.toml), one column, 130
+    # rows either way: equal rows (1.5 cm) and rows graded to the roll (1.5-1.8 cm) give the same
+    # load curve. Means of 5 s windows within 5 % of the 1 s peak (measured 2.1 %), mean torque
+    # within 2 % (measured 0.2 %), 1 s peaks within 5 % (measured 2.1 %)
+    from pathlib import Path
+
+    from quiltroll import scenario, studies
+
+    base = scenario.load(Path(__file__).parent.parent / "examples" / "thin_shaft_points.toml")
+    runs = {g: engine.simulate(base.replace(quilt={"rows": 130, "row_grading": g, "columns": 1}))
+            for g in ("uniform", "roll")}
+    for res in runs.values():
+        assert res.summary["stable"] and res.summary["stop_reason"] == "wound"
+    a, b = runs["uniform"].channels, runs["roll"].channels
+    end = min(a["t_s"][-1], b["t_s"][-1]) - 5.0
+    peak = studies.smoothed(a, 1.0).max()
+    for start in np.arange(3.0, end, 5.0):
+        means = [ch["torque_Nm"][(ch["t_s"] >= start) & (ch["t_s"] < start + 5.0)].mean() for ch in (a, b)]
+        assert abs(means[0] - means[1]) < 0.05 * peak, start
+    assert runs["roll"].summary["mean_torque_Nm"] == pytest.approx(runs["uniform"].summary["mean_torque_Nm"], rel=0.02)
+    assert studies.smoothed(b, 1.0).max() == pytest.approx(peak, rel=0.05)

@@ -34,16 +34,10 @@ def wound_angle_rad(length_m: float, shaft_radius_m: float, thickness_m: float) 
     return float(theory.spiral_angle_rad(length_m, r0, thickness_m))
 
 
-def _roll_boundaries(length_m: float, angle_rad: float, r0: float, thickness_m: float,
-                     min_length_m: float) -> np.ndarray:
-    """Boundaries from the lower end, each row ``angle_rad`` of the spiral or ``min_length_m``,
-    until the quilt's length is reached (the last boundary may pass it)."""
-    out = [0.0]
-    while out[-1] < length_m * (1 - 1e-12):
-        theta = float(theory.spiral_angle_rad(out[-1], r0, thickness_m))
-        nxt = float(theory.rolled_length_m(theta + angle_rad, r0, thickness_m))
-        out.append(max(out[-1] + min_length_m, nxt))
-    return np.array(out)
+def _next_boundary(s_m: float, angle_rad: float, r0: float, thickness_m: float, min_length_m: float) -> float:
+    """The boundary after ``s_m``: ``angle_rad`` further along the spiral, or ``min_length_m``."""
+    theta = float(theory.spiral_angle_rad(s_m, r0, thickness_m))
+    return max(s_m + min_length_m, float(theory.rolled_length_m(theta + angle_rad, r0, thickness_m)))
 
 
 def row_count(length_m: float, angle_rad: float, grading: str, shaft_radius_m: float,
@@ -52,7 +46,10 @@ def row_count(length_m: float, angle_rad: float, grading: str, shaft_radius_m: f
     held at ``min_length_m`` excepted)."""
     r0 = spiral_start_radius_m(shaft_radius_m, thickness_m)
     if grading == "roll":
-        return max(2, len(_roll_boundaries(length_m, angle_rad, r0, thickness_m, min_length_m)) - 1)
+        s, n = 0.0, 0
+        while s < length_m * (1 - 1e-12):
+            s, n = _next_boundary(s, angle_rad, r0, thickness_m, min_length_m), n + 1
+        return max(2, n)
     # uniform: the first row, on the smallest radius, spans the widest angle: at most S(angle) long
     first = max(float(theory.rolled_length_m(angle_rad, r0, thickness_m)), min_length_m)
     return max(2, int(math.ceil(length_m / first - 1e-9)))
@@ -72,8 +69,7 @@ def boundaries_m(length_m: float, rows: int, grading: str, shaft_radius_m: float
     def walk(angle: float) -> list[float]:
         out = [0.0]
         for _ in range(rows):
-            theta = float(theory.spiral_angle_rad(out[-1], r0, thickness_m))
-            out.append(max(out[-1] + min_length_m, float(theory.rolled_length_m(theta + angle, r0, thickness_m))))
+            out.append(_next_boundary(out[-1], angle, r0, thickness_m, min_length_m))
         return out
 
     # the angle whose last row ends at the quilt's length (the end grows with the angle): bisection

@@ -8,6 +8,7 @@ and out-of-range values raise :class:`~quiltroll.errors.ScenarioError` naming th
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import tomllib
 from dataclasses import dataclass, field, fields
@@ -328,12 +329,15 @@ class Scenario:
         return grading.row_count(q.length_m, math.radians(q.row_angle_deg), q.row_grading,
                                  self.shaft.radius_m, q.thickness_m, MIN_ROW_PER_THICKNESS * q.thickness_m)
 
-    @property
+    @functools.cached_property
     def row_lengths_m(self) -> "np.ndarray":
-        """Fragment lengths down the roof [m], from the ridge (row 0) to the shaft."""
+        """Fragment lengths down the roof [m], from the ridge (row 0) to the shaft (computed once:
+        graded rows take a bisection)."""
         q = self.quilt
-        return grading.row_lengths_m(q.length_m, self.n_rows, q.row_grading, self.shaft.radius_m, q.thickness_m,
-                                     MIN_ROW_PER_THICKNESS * q.thickness_m)
+        lengths = grading.row_lengths_m(q.length_m, self.n_rows, q.row_grading, self.shaft.radius_m,
+                                        q.thickness_m, MIN_ROW_PER_THICKNESS * q.thickness_m)
+        lengths.flags.writeable = False
+        return lengths
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         return {name: dataclasses.asdict(getattr(self, name)) for name in SECTIONS}
