@@ -273,14 +273,21 @@ def _cmd_theory(args) -> int:
 
 
 def _cmd_run(args) -> int:
+    from quiltroll.interrupt import StopRequest
+
+    with StopRequest() as stop:  # Ctrl-C / SIGTERM: stop at the next record, write it all, exit 130 / 143
+        return _run(args, stop)
+
+
+def _run(args, stop) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from quiltroll import engine, plots, scenario, theory
     from quiltroll.model import build
 
-    sc = scenario.load(args.scenario)
     console = Console(stderr=True)
+    sc = scenario.load(args.scenario)
     out = Path(args.out)
     built = build(sc)
     for w in built.warnings:
@@ -294,7 +301,7 @@ def _cmd_run(args) -> int:
             bar.update(task, completed=min(t_s / total_s, 1.0), t=t_s)
 
         res = engine.simulate(sc, duration_s=args.duration, progress=progress, built=built,
-                              keep_states=STATE_INTERVAL_S)
+                              keep_states=STATE_INTERVAL_S, should_stop=stop)
     res.save(out)
     plots.save(plots.torque_figure(res.channels, title="quiltroll roll-up: drive torque",
                                    theory=theory.theory_curve(sc)), out / "torque.png")
@@ -326,6 +333,10 @@ def _cmd_run(args) -> int:
     if not s["stable"]:
         console.print("[red]the run diverged; the partial results above were kept[/]")
         return 1
+    if stop.requested is not None:
+        console.print(f"interrupted by {stop.requested.name} at t = {s['sim_s']:.2f} s simulated; "
+                      f"the results up to then are in {out}")
+        return stop.exit_code
     return 0
 
 

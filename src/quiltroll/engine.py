@@ -101,6 +101,7 @@ class _SpeedProgramme:
 
 def simulate(sc: Scenario, *, duration_s: float | None = None,
              progress: Callable[[float, float], None] | None = None,
+             should_stop: Callable[[], bool] | None = None,
              energy: bool = False, keep_states: bool | float = False, built: Built | None = None) -> Result:
     """Run the roll-up (or roll-up and release) of scenario ``sc`` and return its :class:`Result`.
 
@@ -111,8 +112,9 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     ``keep_states`` seconds if a number (for replay and rendering).
     A run stops when the quilt is wound (``stop_reason = "wound"``; with ``direction =
     "release"`` the drive then reverses and the run stops when it is unwound, ``"released"``),
-    at the duration (``"duration"``), or on divergence (``"diverged: ..."``, ``stable = false``),
-    keeping what was recorded up to then.
+    at the duration (``"duration"``), on divergence (``"diverged: ..."``, ``stable = false``), or
+    at the first record after ``should_stop()`` turns true (``"interrupted"``, e.g. a
+    :class:`quiltroll.interrupt.StopRequest`), keeping what was recorded up to then.
     """
     from quiltroll.machine import SyncController, TubeSection
 
@@ -291,6 +293,9 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         if progress is not None and d.time >= next_progress:
             progress(d.time, duration_s)
             next_progress = d.time + 0.5
+        if should_stop is not None and should_stop():  # SIGINT / SIGTERM: keep this record, stop
+            stop_reason = "interrupted"
+            break
         if pen > max_pen:
             stop_reason, stable = (f"diverged: penetration {pen * 1e3:.1f} mm > numerics.max_penetration_m "
                                    f"at t = {d.time:.3f} s"), False
