@@ -341,13 +341,20 @@ def _run(args, stop) -> int:
 
 
 def _cmd_study(args) -> int:
+    from quiltroll.interrupt import StopRequest
+
+    with StopRequest() as stop:  # Ctrl-C / SIGTERM: finished cases kept, running ones stopped and kept
+        return _study(args, stop)
+
+
+def _study(args, stop) -> int:
     from quiltroll import scenario, studies
 
     base = scenario.load(args.scenario)
     out = Path(args.out or f"runs/study-{args.name}")
     if args.name == "table2":
         res = studies.table2(out, base.replace(quilt={"grid": args.grid}), jobs=args.jobs, duration_s=args.duration,
-                             scheduler=args.scheduler)
+                             scheduler=args.scheduler, should_stop=stop)
         for f in res.findings:
             print(f"{f['study']:9s} {f['measure']:15s} {f['claim']}: {'holds' if f['holds'] else 'does NOT hold'} "
                   f"({f['value_Nm']:.2f} vs {f['other_Nm']:.2f} N m)")
@@ -360,9 +367,14 @@ def _cmd_study(args) -> int:
                 for dt in args.dt:
                     base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
         res = studies.convergence(out, base, rows=args.rows, timesteps=args.dt, gradings=tuple(args.grading),
-                                  jobs=args.jobs, duration_s=args.duration, scheduler=args.scheduler)
+                                  jobs=args.jobs, duration_s=args.duration, scheduler=args.scheduler,
+                                  should_stop=stop)
     print(res.table.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
     print(f"{args.name} study: {len(res.results)} cases in {res.wall_s:.0f} s wall -> {res.report_path}")
+    if stop.requested is not None:
+        print(f"interrupted by {stop.requested.name}: cut short {', '.join(res.interrupted) or 'none'}; "
+              f"not run {', '.join(res.not_run) or 'none'}; the rest finished -> {out}", file=sys.stderr)
+        return stop.exit_code
     return 0
 
 

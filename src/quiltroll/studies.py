@@ -6,9 +6,11 @@ Each study writes every case's full outputs (``CASE/timeseries.csv``, ``summary.
 
 from __future__ import annotations
 
+import multiprocessing
+import signal
 import time
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -31,21 +33,40 @@ PAPER_PEAK_T_S = 15.0
 """The paper's statement on the maximum load: 'emerging at 15 s with a slope of 25 deg to 30 deg'."""
 
 
-def _simulate(args: tuple[Scenario, float | None]) -> Result:
+_WORKER_STOP = None
+"""In a pool worker: the parent's stop event (set on SIGINT / SIGTERM of the parent)."""
+
+
+def _init_worker(stop_event) -> None:
+    """Pool worker: leave SIGINT and SIGTERM to the parent, which sets ``stop_event`` on them (a
+    Ctrl-C reaches every process of the terminal's group)."""
+    global _WORKER_STOP
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    _WORKER_STOP = stop_event
+
+
+def _simulate(args: tuple[Scenario, float | None], should_stop=None) -> Result:
     from quiltroll import engine
 
     sc, duration = args
-    return engine.simulate(sc, duration_s=duration, keep_states=STATE_INTERVAL_S)
+    if should_stop is None and _WORKER_STOP is not None:
+        should_stop = _WORKER_STOP.is_set
+    return engine.simulate(sc, duration_s=duration, keep_states=STATE_INTERVAL_S, should_stop=should_stop)
 
 
 def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | None = None,
-             scheduler: str | None = None) -> dict[str, Result]:
+             scheduler: str | None = None, should_stop=None) -> dict[str, Result]:
     """Simulate each named scenario; identical scenarios run once.
 
     ``jobs > 1`` runs them in a process pool of that many workers (the platform's default start
     method). ``scheduler`` (a Dask scheduler address, ``tcp://host:8786``) runs them on that Dask
     cluster instead (``pip install distributed``; the workers need quiltroll installed). Results
     are identical to a serial run either way (MuJoCo is deterministic).
+
+    ``should_stop()`` turning true (a :class:`quiltroll.interrupt.StopRequest`) stops the running
+    cases at their next record (``stop_reason = "interrupted"``) and starts no more: the returned
+    dict then holds only the cases that ran (not on Dask).
     """
     unique: dict[str, Scenario] = {}
     key_of: dict[str, str] = {}
@@ -54,16 +75,42 @@ def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | 
         key_of[name] = key
         unique.setdefault(key, sc)
     keys = list(unique)
-    work = [(unique[k], duration_s) for k in keys]
+    work = {k: (unique[k], duration_s) for k in keys}
+    by_key: dict[str, Result] = {}
     if scheduler is not None:
-        results = _run_on_dask(scheduler, work)
+        by_key = dict(zip(keys, _run_on_dask(scheduler, list(work.values()))))
     elif jobs <= 1 or len(work) == 1:
-        results = [_simulate(w) for w in work]
+        for k in keys:
+            by_key[k] = _simulate(work[k], should_stop)
+            if should_stop is not None and should_stop():
+                break
     else:
-        with ProcessPoolExecutor(max_workers=min(jobs, len(work))) as ex:
-            results = list(ex.map(_simulate, work))
-    by_key = dict(zip(keys, results))
-    return {name: by_key[key_of[name]] for name in scenarios}
+        ctx = multiprocessing.get_context()
+        stop_event = ctx.Event()
+        workers = min(jobs, len(work))
+        queued = list(keys)
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
+                                 initargs=(stop_event,)) as ex:
+            running: dict = {}
+            while queued or running:
+                # hand out a case only when a worker is free: a stop then starts none of the rest
+                while queued and len(running) < workers and not stop_event.is_set():
+                    k = queued.pop(0)
+                    running[ex.submit(_simulate, work[k])] = k
+                if not running:
+                    break
+                done, _ = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
+                for f in done:
+                    by_key[running.pop(f)] = f.result()
+                if should_stop is not None and should_stop():
+                    stop_event.set()  # the running cases stop at their next record
+    return {name: by_key[key_of[name]] for name in scenarios if key_of[name] in by_key}
+
+
+def cut_short(scenarios: dict[str, Scenario], results: dict[str, Result]) -> tuple[list[str], list[str]]:
+    """Cases ``interrupted`` while running, and cases never run."""
+    stopped = [n for n, r in results.items() if r.summary["stop_reason"] == "interrupted"]
+    return stopped, [n for n in scenarios if n not in results]
 
 
 def _run_on_dask(address: str, work: list) -> list[Result]:
@@ -160,16 +207,24 @@ class StudyResult:
     findings: list[dict]
     report_path: Path
     wall_s: float
+    interrupted: list[str] = field(default_factory=list)
+    """Cases stopped while running (``stop_reason = "interrupted"``)."""
+    not_run: list[str] = field(default_factory=list)
+    """Cases a stop request kept from starting."""
 
 
 def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float | None = None,
-           scheduler: str | None = None) -> StudyResult:
-    """The paper's Table 2: four working conditions (overlays on ``base``), Fig. 9, findings, report."""
+           scheduler: str | None = None, should_stop=None) -> StudyResult:
+    """The paper's Table 2: four working conditions (overlays on ``base``), Fig. 9, findings, report.
+
+    Cut short by ``should_stop`` (see :func:`run_many`), it reports the cases it has; a finding
+    needs both of its cases run to the end."""
     wall0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     scenarios = {name: base.replace(**overlay) for name, overlay in TABLE2.items()}
-    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler)
+    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop)
+    stopped, not_run = cut_short(scenarios, results)
     rows = []
     for name, res in results.items():
         _save_case(out, name, scenarios[name], res)
@@ -182,16 +237,26 @@ def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float
     plots.save(plots.overlay_figure({n: r.channels for n, r in results.items()}, smoothed,
                                     title="Fig. 9 — load curves of Table 2 (smoothed over 2 s) and theory"),
                out / "fig9_overlay.png")
-    findings = _table2_findings(table)
+    findings = _table2_findings(table, set(stopped) | set(not_run))
     wall = time.perf_counter() - wall0
-    path = _table2_report(out, base, scenarios, results, table, findings, jobs, wall)
-    return StudyResult(results=results, table=table, findings=findings, report_path=path, wall_s=wall)
+    path = _table2_report(out, base, scenarios, results, table, findings, jobs, wall, stopped, not_run)
+    return StudyResult(results=results, table=table, findings=findings, report_path=path, wall_s=wall,
+                       interrupted=stopped, not_run=not_run)
 
 
-def _table2_findings(table: pd.DataFrame) -> list[dict]:
-    t = table.set_index("case")
+def _cut_short_text(stopped, not_run) -> str:
+    """A sentence naming the cases a stop request cut short (empty if none)."""
+    parts = ([f"interrupted while running: {', '.join(stopped)}"] if stopped else []) + (
+        [f"not run: {', '.join(not_run)}"] if not_run else [])
+    return f" **The study was stopped** ({'; '.join(parts)}); its figures cover what ran." if parts else ""
+
+
+def _table2_findings(table: pd.DataFrame, incomplete: set[str] = frozenset()) -> list[dict]:
+    t = table.set_index("case") if len(table) else table
     out = []
     for study, (ref, varied) in STUDIES.items():
+        if {ref, varied} & set(incomplete):
+            continue
         greater = varied if study == "thickness" else ref
         smaller = ref if study == "thickness" else varied
         what = "thicker (2.0 cm)" if study == "thickness" else "longer (300 cm)"
@@ -203,7 +268,7 @@ def _table2_findings(table: pd.DataFrame) -> list[dict]:
     return out
 
 
-def _table2_report(out, base, scenarios, results, table, findings, jobs, wall) -> Path:
+def _table2_report(out, base, scenarios, results, table, findings, jobs, wall, stopped=(), not_run=()) -> Path:
     cols = [("case", "case", ""), ("thickness_cm", "thickness [cm]", ".1f"), ("length_cm", "length [cm]", ".0f"),
             ("peak_Nm", "peak [N m]", ".2f"), ("t_peak_s", "t at peak [s]", ".1f"),
             ("slope_peak_deg", "slope at peak [deg]", ".1f"), ("smoothed_peak_Nm", "smoothed peak [N m]", ".2f"),
@@ -215,8 +280,8 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall) -
     fcols = [("study", "study", ""), ("claim", "paper's claim", ""), ("measure", "measure", ""),
              ("value_Nm", "greater case [N m]", ".2f"), ("other_Nm", "other [N m]", ".2f"), ("holds", "holds", "")]
     rows = table.to_dict("records")
-    slopes = [r["slope_smoothed_peak_deg"] for r in rows]
-    times = [r["t_smoothed_peak_s"] for r in rows]
+    slopes = [r["slope_smoothed_peak_deg"] for r in rows] or [float("nan")]
+    times = [r["t_smoothed_peak_s"] for r in rows] or [float("nan")]
     lo, hi = PAPER_PEAK_SLOPE_DEG
     where = (f"The paper puts the maximum load 'on the top of the greenhouse', at {PAPER_PEAK_T_S:.0f} s and a "
              f"slope of {lo:.0f}-{hi:.0f} deg. Here the smoothed peak lies at slopes "
@@ -234,8 +299,8 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall) -
     figs = "\n\n".join(f"![{n}](fig9_{n}.png)" for n in results)
     sections = [
         ("Summary", f"Four working conditions of Table 2 on the base scenario (resolved below), {jobs} worker(s), "
-                    f"wall time {wall:.0f} s. Cases 1 and 3 are the same condition and ran once.\n\n"
-                    + report.md_table(rows, cols)
+                    f"wall time {wall:.0f} s. Cases 1 and 3 are the same condition and ran once."
+                    + _cut_short_text(stopped, not_run) + "\n\n" + report.md_table(rows, cols)
                     + f"\n\nSmoothed peak: centred {SMOOTH_S:.0f} s moving mean of the drive torque."),
         ("The paper's findings", report.md_table(findings, fcols) + "\n\n" + where + "\n\n" + differs),
         ("Load curves (Fig. 9)", "![overlay](fig9_overlay.png)\n\n" + figs),
@@ -248,7 +313,8 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall) -
 
 def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35, 70, 140),
                 timesteps: tuple[float | str, ...] = ("auto", 0.001), gradings: tuple[str, ...] = ("uniform", "roll"),
-                jobs: int = 1, duration_s: float | None = None, scheduler: str | None = None) -> StudyResult:
+                jobs: int = 1, duration_s: float | None = None, scheduler: str | None = None,
+                should_stop=None) -> StudyResult:
     """The base scenario at each row grading x rows x time step; how peak and mean torque converge.
 
     ``*_change`` columns compare each case with the next coarser one of the same grading and time
@@ -260,7 +326,8 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
     scenarios = {f"{g}_rows{r:03d}_dt{'auto' if dt == 'auto' else f'{float(dt) * 1e3:g}ms'}":
                  base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
                  for g in gradings for r in rows for dt in timesteps}
-    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler)
+    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop)
+    stopped, not_run = cut_short(scenarios, results)
     table_rows = []
     for name, res in results.items():
         _save_case(out, name, scenarios[name], res)
@@ -295,7 +362,8 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
                          for g, w in worst.items() if w is not None and np.isfinite(w))
               + " Choose the discretisation where the next refinement changes them by less than your tolerance.")
     sections = [
-        ("Summary", f"Base scenario resolved below; {len(results)} runs on {jobs} worker(s), wall {wall:.0f} s.\n\n"
+        ("Summary", f"Base scenario resolved below; {len(results)} runs on {jobs} worker(s), wall {wall:.0f} s."
+                    + _cut_short_text(stopped, not_run) + "\n\n"
                     + report.md_table(table.to_dict("records"), cols) + "\n\n" + advice),
         ("Figures", "![convergence](convergence.png)\n\n![curves](curves.png)"),
         ("Roll-up pictures", _pictures({n: results[n] for n in table["case"]}, out)),
@@ -303,4 +371,5 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
         ("Software", report.versions()),
     ]
     path = report.write(out / "report.md", "Convergence study: fragments and time step", sections)
-    return StudyResult(results=results, table=table, findings=[], report_path=path, wall_s=wall)
+    return StudyResult(results=results, table=table, findings=[], report_path=path, wall_s=wall,
+                       interrupted=stopped, not_run=not_run)
