@@ -121,3 +121,12 @@ def test_every_example_scenario_loads():
     for f in files:
         sc = scenario.load(f)
         assert sc.quilt.length_m > 0, f
+
+
+def test_run_out_naming_a_file_is_a_one_line_error(tmp_path, capsys):
+    # regression: --out naming an existing file ended in a FileExistsError traceback
+    f = tmp_path / "taken"
+    f.write_text("not a folder")
+    assert cli.main(["run", "--out", str(f), "--duration", "0.1", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("quiltroll: error: --out: must be a folder")

@@ -88,3 +88,19 @@ def test_convergence_study_compares_gradings(tmp_path):
     text = st.report_path.read_text()
     assert "uniform rows: the last refinement" in text and "roll rows: the last refinement" in text
     assert (tmp_path / "convergence.png").exists()
+
+
+def test_a_failed_snapshot_is_reported_not_swallowed(tmp_path, monkeypatch):
+    # regression: _save_case caught every exception of the renderer and passed silently
+    from quiltroll import engine, render
+
+    sc = _tiny()
+    res = engine.simulate(sc, duration_s=0.5, keep_states=0.1)
+
+    def no_gl(*args, **kwargs):
+        raise RuntimeError("no OpenGL context")
+
+    monkeypatch.setattr(render, "snapshots", no_gl)
+    with pytest.warns(UserWarning, match="case: no rendered snapshot .RuntimeError: no OpenGL context"):
+        studies._save_case(tmp_path, "case", sc, res)
+    assert (tmp_path / "case" / "sideview.png").exists()  # the side view stands in

@@ -289,6 +289,8 @@ def _run(args, stop) -> int:
     console = Console(stderr=True)
     sc = scenario.load(args.scenario)
     out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ScenarioError("--out", f"must be a folder (new or existing); {out} is a file")
     built = build(sc)
     for w in built.warnings:
         console.print(f"[yellow]warning:[/] {w}")

@@ -9,6 +9,7 @@ from __future__ import annotations
 import multiprocessing
 import signal
 import time
+import warnings
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -182,8 +183,9 @@ def _save_case(out: Path, name: str, sc: Scenario, res: Result) -> Path:
         plots.save(render.side_view_figure(rep, times), d / "sideview.png")
         try:
             render.snapshots(rep, [rep.t_s[-1]], d / "snapshots", width=480, height=360)
-        except Exception:  # no OpenGL: the side view stands in
-            pass
+        except Exception as exc:  # no OpenGL here: the side view stands in, and the user is told why
+            warnings.warn(f"{name}: no rendered snapshot ({type(exc).__name__}: {exc}); the side view stands in",
+                          stacklevel=2)
     return d
 
 
