@@ -16,7 +16,7 @@ import pytest
 
 from quiltroll import presets
 from quiltroll.bushing import BushingSet, stiffness_diagonal
-from quiltroll.model.build import DT_MAX_S, DT_SAFETY, coordinate_inverse_mass
+from quiltroll.model.build import DT_MAX_S, DT_SAFETY, coordinate_inverse_mass, coupled_omega_max
 
 MATERIALS = {
     "default felt": {},
@@ -80,3 +80,55 @@ def test_static_load_deflects_each_component_by_f_over_k(material, half_step):
         # the fixed fragment's axes are the world's: the loaded coordinate is q[component]
         expected = load / bushing.k[0, component]
         assert q[component] == pytest.approx(expected, rel=0.05), (material, dt, component)
+
+
+def _chain(n_bodies: int, k_axial: float, mass: float):
+    """``n_bodies`` free point-like boxes in a row along x, no gravity, joined by axial bushings."""
+    spec = mujoco.MjSpec()
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.gravity = [0, 0, 0]
+    for i in range(n_bodies):
+        body = spec.worldbody.add_body(name=f"b{i}", pos=[0.1 * i, 0, 0])
+        body.add_freejoint()
+        body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01], mass=mass, contype=0, conaffinity=0)
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    bi = np.array([model.body(f"b{i}").id for i in range(n_bodies - 1)])
+    k = np.zeros((n_bodies - 1, 6))
+    k[:, 0] = k_axial
+    return model, data, bi, bi + 1, k
+
+
+def test_coupled_frequency_of_a_free_chain_by_hand():
+    """Three equal masses on two springs: modes 0, k/m, 3 k/m (the middle mass carries both
+    springs), where one coordinate alone gives 2 k/m."""
+    k_ax, m = 1.0e4, 0.5
+    model, data, bi, bj, k = _chain(3, k_ax, m)
+    omega = coupled_omega_max(model, data, bi, bj, k)
+    assert omega == pytest.approx(math.sqrt(3 * k_ax / m), rel=1e-6)
+    w = coordinate_inverse_mass(model, data, bi, bj)
+    assert np.sqrt(k[:, 0] * w[:, 0]).max() == pytest.approx(math.sqrt(2 * k_ax / m), rel=1e-6)
+
+
+@pytest.mark.parametrize("factor, stable", [(0.97, True), (1.03, False)])
+def test_coupled_limit_is_where_a_stepped_chain_turns_unstable(factor, stable):
+    """A free chain of 8 masses stepped by MuJoCo with the bushings explicit: stable just below
+    the coupled limit, unstable just above it (the per-coordinate limit is sqrt(2) too high)."""
+    k_ax, m = 1.0e4, 0.5
+    model, data, bi, bj, k = _chain(8, k_ax, m)
+    c = 1e-4 * k  # light damping, proportional to stiffness
+    bushing = BushingSet(bi, bj, np.tile([0.1, 0, 0], (len(bi), 1)), k, c,
+                         coordinate_inverse_mass(model, data, bi, bj),
+                         coupled_omega_rad_s=coupled_omega_max(model, data, bi, bj, k))
+    assert bushing.critical_dt() > 1.3 * bushing.coupled_critical_dt()
+    model.opt.timestep = factor * bushing.coupled_critical_dt()
+    data = mujoco.MjData(model)
+    data.qpos[0] += 1e-4  # a small stretch of the first spring: every mode is excited
+    for _ in range(3000):
+        mujoco.mj_step1(model, data)
+        data.xfrc_applied[:] = 0.0
+        bushing.add_to(data.xfrc_applied, data.xmat, data.xipos, data.cvel, data.subtree_com)
+        mujoco.mj_step2(model, data)
+    grew = not np.all(np.isfinite(data.qpos)) or np.abs(bushing.coordinates[:, 0]).max() > 1e-2
+    assert grew is not stable

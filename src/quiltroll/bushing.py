@@ -121,10 +121,13 @@ class BushingSet:
     root_i, root_j : int arrays (n,), optional
         Root body of each fragment's kinematic tree (MuJoCo's ``body_rootid``), the point about
         which ``cvel`` is expressed; default: each body is its own root.
+    coupled_omega_rad_s : float, optional
+        Highest natural frequency [rad/s] of all coordinates together (the bushings share bodies),
+        which :meth:`critical_dt` also honours; the model builder computes it.
     """
 
     def __init__(self, body_i, body_j, rest_offset, k_diag, c_diag, inv_mass, preload=None,
-                 root_i=None, root_j=None):
+                 root_i=None, root_j=None, coupled_omega_rad_s: float = 0.0):
         self.bi = np.asarray(body_i, dtype=int)
         self.bj = np.asarray(body_j, dtype=int)
         if len(np.unique(self.bi)) != len(self.bi) or len(np.unique(self.bj)) != len(self.bj):
@@ -134,6 +137,7 @@ class BushingSet:
         self.k = np.broadcast_to(np.asarray(k_diag, dtype=float), (n, 6)).copy()
         self.c = np.broadcast_to(np.asarray(c_diag, dtype=float), (n, 6)).copy()
         self.w = np.asarray(inv_mass, dtype=float)
+        self.coupled_omega = float(coupled_omega_rad_s)
         self.f0 = np.zeros(6) if preload is None else np.asarray(preload, dtype=float)
         self.root_i = self.bi.copy() if root_i is None else np.asarray(root_i, dtype=int)
         self.root_j = self.bj.copy() if root_j is None else np.asarray(root_j, dtype=int)
@@ -159,7 +163,8 @@ class BushingSet:
         Each coordinate is a damped oscillator :math:`\\ddot q = -w (K q + C \\dot q)` stepped by
         MuJoCo's semi-implicit Euler with the force explicit: stable for
         :math:`\\omega\\,dt < 2 (\\sqrt{1 + \\zeta^2} - \\zeta)`, :math:`\\omega = \\sqrt{K w}`,
-        :math:`\\zeta = C w / (2 \\omega)` (undamped: :math:`2/\\omega`).
+        :math:`\\zeta = C w / (2 \\omega)` (undamped: :math:`2/\\omega`). Bushings that share a
+        body have faster modes together: :meth:`coupled_critical_dt`.
         """
         if len(self) == 0:
             return math.inf
@@ -169,6 +174,17 @@ class BushingSet:
             return math.inf
         zeta = self.c[live] * self.w[live] / (2.0 * omega[live])
         return float((2.0 * (np.sqrt(1.0 + zeta**2) - zeta) / omega[live]).min())
+
+    def coupled_critical_dt(self) -> float:
+        """Explicit stability limit [s] of the fastest mode of all bushings together (the
+        criterion of :meth:`critical_dt` at :attr:`coupled_omega` with the largest damping ratio
+        ``C / K``: exact for the linear, unconstrained system with damping proportional to
+        stiffness, as the model builder sets); ``inf`` if no coupled frequency was given."""
+        live = self.k > 0
+        if self.coupled_omega <= 0 or not live.any():
+            return math.inf
+        z = float((self.c[live] / self.k[live]).max()) * self.coupled_omega / 2.0
+        return 2.0 * (math.sqrt(1.0 + z * z) - z) / self.coupled_omega
 
     def stiffness_summary(self) -> dict:
         """Each component's stiffness (min, max over the bushings) and the fastest coordinate's
@@ -180,7 +196,9 @@ class BushingSet:
         return {"count": len(self),
                 **{f"K{i}{i}": [float(lo[i - 1]), float(hi[i - 1])] for i in range(1, 7)},
                 "omega_max_rad_s": [float(x) for x in omega.max(axis=0)],
-                "critical_dt_s": self.critical_dt()}
+                "coupled_omega_max_rad_s": self.coupled_omega,
+                "critical_dt_s": self.critical_dt(),
+                "coupled_critical_dt_s": self.coupled_critical_dt()}
 
     @property
     def coordinates(self) -> np.ndarray:

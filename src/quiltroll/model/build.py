@@ -369,16 +369,12 @@ def _add_drive(spec: mujoco.MjSpec, sc: Scenario) -> None:
     act.set_to_position(kp=sc.drive.servo_kp_Nm_rad, kv=sc.drive.servo_kv_Nms_rad)
 
 
-def coordinate_inverse_mass(model: mujoco.MjModel, data: mujoco.MjData, body_i: np.ndarray,
-                            body_j: np.ndarray) -> np.ndarray:
-    """Effective inverse mass [1/kg, 1/(kg m^2)] of each bushing coordinate, (n, 6).
-
-    The diagonal of ``J M^-1 J^T`` with ``J`` the Jacobian of the coordinate (relative velocity and
-    angular velocity of ``j`` against ``i`` at the midpoint of their centres, in ``i``'s axes), from
-    MuJoCo's mass matrix at the state in ``data`` (after :func:`mujoco.mj_forward`): the hinges,
-    ball joints and the tree of each column are in it, constraints and contacts are not (they only
-    lower it, so the stability limit taken from it is on the safe side).
-    """
+def _bushing_jacobian(model: mujoco.MjModel, data: mujoco.MjData, body_i: np.ndarray,
+                      body_j: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Jacobian ``J`` (6 n, nv) of the bushing coordinates (relative velocity and angular velocity
+    of ``j`` against ``i`` at the midpoint of their centres, in ``i``'s axes) and ``M^-1 J^T``
+    (as rows, (6 n, nv)) from MuJoCo's mass matrix at the state in ``data`` (after
+    :func:`mujoco.mj_forward`)."""
     nv = model.nv
     jac = np.zeros((len(body_i), 6, nv))
     jp_i, jr_i, jp_j, jr_j = (np.zeros((3, nv)) for _ in range(4))
@@ -392,7 +388,46 @@ def coordinate_inverse_mass(model: mujoco.MjModel, data: mujoco.MjData, body_i: 
     rows = jac.reshape(-1, nv)
     minv_jt = np.zeros_like(rows)
     mujoco.mj_solveM(model, data, minv_jt, rows)
+    return rows, minv_jt
+
+
+def coordinate_inverse_mass(model: mujoco.MjModel, data: mujoco.MjData, body_i: np.ndarray,
+                            body_j: np.ndarray) -> np.ndarray:
+    """Effective inverse mass [1/kg, 1/(kg m^2)] of each bushing coordinate, (n, 6).
+
+    The diagonal of ``J M^-1 J^T`` (:func:`_bushing_jacobian`): the hinges, ball joints and the
+    tree of each column are in it, constraints and contacts are not (they only lower it, so the
+    stability limit taken from it is on the safe side).
+    """
+    rows, minv_jt = _bushing_jacobian(model, data, body_i, body_j)
     return np.einsum("ij,ij->i", rows, minv_jt).reshape(len(body_i), 6)
+
+
+def coupled_omega_max(model: mujoco.MjModel, data: mujoco.MjData, body_i: np.ndarray, body_j: np.ndarray,
+                      k_diag: np.ndarray) -> float:
+    """Highest natural frequency [rad/s] of all bushings together, ``sqrt(lambda_max)`` of
+    ``K^1/2 J M^-1 J^T K^1/2``.
+
+    A fragment inside a row carries two bushings, and neighbouring bushings load each other's
+    bodies: in a row of equal fragments the fastest mode is ``sqrt(2)`` above a single
+    coordinate's ``sqrt(K w)`` (a free chain's ``4 K/m`` against ``2 K/m``), and the lever arms
+    couple the six components. The per-coordinate limit alone let the paper's material diverge on
+    the 35 x 10 grid (issue 12). Lanczos (``scipy.sparse.linalg.eigsh``) on the operator, never
+    forming the matrix.
+    """
+    from scipy.sparse.linalg import LinearOperator, eigsh
+
+    rows, minv_jt = _bushing_jacobian(model, data, body_i, body_j)
+    sk = np.sqrt(np.asarray(k_diag, dtype=float).reshape(-1))
+    n = len(sk)
+    if n == 0:
+        return 0.0
+    op = LinearOperator((n, n), matvec=lambda x: sk * (rows @ (minv_jt.T @ (sk * np.ravel(x)))), dtype=float)
+    if n < 8:
+        lam = np.linalg.eigvalsh((sk[:, None] * (rows @ minv_jt.T)) * sk[None, :]).max()
+    else:
+        lam = eigsh(op, k=1, which="LA", tol=1e-6, return_eigenvectors=False, v0=np.ones(n))[0]
+    return float(np.sqrt(max(lam, 0.0)))
 
 
 def _bushings(model: mujoco.MjModel, data: mujoco.MjData, sc: Scenario, frag_body: np.ndarray) -> BushingSet:
@@ -409,8 +444,9 @@ def _bushings(model: mujoco.MjModel, data: mujoco.MjData, sc: Scenario, frag_bod
     k_diag = np.repeat(k_row, frag_body.shape[1] - 1, axis=0)
     rest = np.einsum("nki,nk->ni", data.xmat[bi].reshape(-1, 3, 3), data.xipos[bj] - data.xipos[bi])
     w = coordinate_inverse_mass(model, data, bi, bj) if len(bi) else np.zeros((0, 6))
+    omega = coupled_omega_max(model, data, bi, bj, k_diag) if len(bi) else 0.0
     return BushingSet(bi, bj, rest, k_diag, q.bushing_damping_s * k_diag, w,
-                      root_i=model.body_rootid[bi], root_j=model.body_rootid[bj])
+                      root_i=model.body_rootid[bi], root_j=model.body_rootid[bj], coupled_omega_rad_s=omega)
 
 
 def _implicit_hinge_springs(model: mujoco.MjModel, dt: float) -> None:
@@ -437,6 +473,10 @@ def _timestep(sc: Scenario, bushings: BushingSet) -> tuple[float, dict[str, floa
         limits["shaft joints (2 b/k)"] = 2.0 * SHAFT_DAMP_S
     if len(bushings):
         limits["bushing"] = DT_SAFETY * bushings.critical_dt()
+        # all bushings together: the free linear system's own limit, with no further factor (the
+        # constraints only slow its modes; measured margin to divergence 2.7-2.9x on the paper's
+        # material, > 3x on the default felt: docs/numerics.md)
+        limits["bushings together"] = bushings.coupled_critical_dt()
     dt_stable = min(limits.values())
     warnings = []
     if sc.numerics.timestep_s == AUTO:
