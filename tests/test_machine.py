@@ -221,3 +221,30 @@ def test_low_safety_factor_warns(tmp_path, capsys):
     s = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert s["min_safety_factor"] < 5.0
     assert any("below shaft.min_safety_factor = 5.0" in w for w in s["warnings"])
+
+
+@pytest.mark.parametrize("layout", ["single", "double"])
+def test_shaft_has_a_tube_inertia(layout):
+    """The model's shaft inertia equals MuJoCo's own for a solid cylinder of the outer diameter
+    minus one of the inner diameter at the same density (a second method: MuJoCo integrates the
+    geoms). Before issue 12 the shaft was a solid bar of the tube's mass."""
+    sc = presets.default().replace(machine={"layout": layout}, quilt={"rows": 6, "columns": 2})
+    m = build(sc).model
+    sh, length = sc.shaft, sc.greenhouse.length_m
+    names = [m.body(i).name for i in range(m.nbody) if m.body(i).name.startswith("shaft")]
+    seg = length / len(names)
+    area = math.pi / 4 * (sh.diameter_m**2 - sh.inner_diameter_m**2)
+    rho = sh.mass_kg / (area * length)
+
+    def solid(radius):
+        spec = mujoco.MjSpec()
+        body = spec.worldbody.add_body(name="c")
+        body.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[radius, 0.5 * seg, 0], density=rho)
+        mm = spec.compile()
+        return mm.body_inertia[1]  # about (x, y, z) of the cylinder, its axis z
+
+    tube = solid(0.5 * sh.diameter_m) - solid(0.5 * sh.inner_diameter_m)
+    for name in names:
+        inertia = m.body_inertia[m.body(name).id]
+        assert sorted(inertia) == pytest.approx(sorted(tube), rel=1e-9)
+        assert m.body_mass[m.body(name).id] == pytest.approx(sh.mass_kg / len(names), rel=1e-12)

@@ -32,6 +32,13 @@ class TubeSection:
         """Torsion constant of a round tube :math:`J = \\pi (D^4 - d^4)/32 = 2 I` [m^4]."""
         return 2.0 * self.second_moment_m4
 
+    def inertia_kgm2(self, mass_kg: float, length_m: float) -> tuple[float, float]:
+        """Moments of inertia [kg m^2] of a tube of this section, ``mass_kg`` and ``length_m``
+        about its centre: (about its axis, about a transverse axis),
+        :math:`m (R^2 + r^2)/2` and :math:`m (3 (R^2 + r^2) + L^2)/12`."""
+        r2 = 0.25 * (self.d_out_m**2 + self.d_in_m**2)
+        return 0.5 * mass_kg * r2, mass_kg * (3.0 * r2 + length_m**2) / 12.0
+
     def von_mises_Pa(self, torsion_Nm, bending_Nm, axial_N=0.0):
         """Largest von Mises stress in the section [Pa], at the outer fibre.
 

@@ -173,6 +173,16 @@ def _roof_geom(spec: mujoco.MjSpec, profile: RoofProfile, half_len: float, sc: S
                    diffuse=[0.8, 0.8, 0.8])
 
 
+def _tube_inertial(body, sc: Scenario, length_m: float, mass_kg: float, centre: list[float]) -> None:
+    """The shaft's mass and a tube's inertia (its axis along x) on ``body``: a cylinder geom would
+    give a solid bar's, ``m R^2 / 2`` about the axis instead of ``m (R^2 + r^2) / 2``."""
+    axial, transverse = TubeSection(sc.shaft.diameter_m, sc.shaft.inner_diameter_m).inertia_kgm2(mass_kg, length_m)
+    body.mass = mass_kg
+    body.ipos = centre
+    body.inertia = [axial, transverse, transverse]
+    body.explicitinertial = True
+
+
 def _add_shaft(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, solref: list[float]) -> None:
     """Roller shaft: slides in the cross-section (y, z), turns about its axis x."""
     r0 = sc.shaft.radius_m
@@ -180,9 +190,10 @@ def _add_shaft(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, solref: l
     shaft.add_joint(name="shaft_y", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 1, 0])
     shaft.add_joint(name="shaft_z", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1])
     shaft.add_joint(name="shaft_rot", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0])
+    _tube_inertial(shaft, sc, sc.greenhouse.length_m, sc.shaft.mass_kg, [0.0, 0.0, 0.0])
     shaft.add_geom(name="shaft_geom", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
                    size=[r0, 0.5 * sc.greenhouse.length_m, 0],
-                   quat=[math.sqrt(0.5), 0, math.sqrt(0.5), 0], mass=sc.shaft.mass_kg,
+                   quat=[math.sqrt(0.5), 0, math.sqrt(0.5), 0], mass=0.0,
                    contype=_SHAFT, conaffinity=_WORLD | _EVEN | _ODD, priority=1,
                    friction=[sc.contact.friction_shaft, 0.005, 0.0001], solref=solref,
                    rgba=[0.6, 0.6, 0.65, 1])
@@ -249,8 +260,9 @@ def _add_double_machine(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile,
         if i == n - 1:
             body.add_site(name="end_right", pos=[seg, 0, 0], size=[0.005, 0, 0])
             ends["right"] = (body, [seg, 0.0, 0.0])
+        _tube_inertial(body, sc, seg, sh.mass_kg / n, [0.5 * seg, 0.0, 0.0])
         body.add_geom(name=f"shaft_geom_{i:02d}", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-                      size=[sh.radius_m, 0.5 * seg, 0], pos=[0.5 * seg, 0, 0], quat=quat_x, mass=sh.mass_kg / n,
+                      size=[sh.radius_m, 0.5 * seg, 0], pos=[0.5 * seg, 0, 0], quat=quat_x, mass=0.0,
                       contype=_SHAFT, conaffinity=_WORLD | _EVEN | _ODD, priority=1,
                       friction=[sc.contact.friction_shaft, 0.005, 0.0001], solref=solref,
                       rgba=[0.6, 0.6, 0.65, 1] if i % 2 else [0.5, 0.5, 0.55, 1])
@@ -465,7 +477,8 @@ def _timestep(sc: Scenario, bushings: BushingSet) -> tuple[float, dict[str, floa
     """Time step from the stiffest element; a warning if the user's step exceeds it."""
     # Largest admissible step of each element: explicit springs DT_SAFETY x 2/omega; soft
     # contacts timeconst/2 (below that MuJoCo silently stiffens them to 2 dt).
-    shaft_inertia = 0.5 * sc.shaft.mass_kg * sc.shaft.radius_m**2
+    shaft_inertia = TubeSection(sc.shaft.diameter_m, sc.shaft.inner_diameter_m).inertia_kgm2(
+        sc.shaft.mass_kg, sc.greenhouse.length_m)[0]
     limits = {"contact (timeconst/2)": 0.5 * sc.contact.timeconst_s}
     if sc.machine.layout == "single":
         limits["drive servo"] = DT_SAFETY * 2.0 / math.sqrt(sc.drive.servo_kp_Nm_rad / shaft_inertia)
