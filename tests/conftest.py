@@ -1,6 +1,11 @@
-import pytest
+import os
 
-from quiltroll import presets
+# the tests render headless, as the quiltroll command does (cli.main): before mujoco is imported
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import pytest  # noqa: E402
+
+from quiltroll import presets  # noqa: E402
 
 
 @pytest.fixture

@@ -87,3 +87,26 @@ def test_touch_point_of_a_roll():
     np.testing.assert_allclose(point, p.point(u0), atol=1e-4)
     assert slope == pytest.approx(RIDGE + u0 / p.arc.radius_m, abs=1e-4)
     assert dist == pytest.approx(radius, abs=1e-5)
+
+
+def test_rail_offset_is_trimmed_at_the_concave_foot():
+    """The double layout's rail over an arc roof with an apron. By hand: above the arc the offset
+    is the concentric circle of radius R + d, above the apron the line z = d, and they meet where
+    the circle crosses z = d; the rail never turns back uphill. Before issue 12 a convex corner's
+    arc was put there: the rail doubled back 13.5 cm at the foot."""
+    d, step = 0.08, 0.02
+    p = geometry.arc_profile(W, H, RIDGE, apron_m=1.0)
+    cy, cz = p.arc.center_yz
+    r = p.arc.radius_m
+    y_corner = cy - math.sqrt((r + d) ** 2 - (d - cz) ** 2)
+    track = geometry.offset_path(p, d, step)
+    y, z = track[:, 0], track[:, 1]
+    assert np.all(np.diff(y) < 0)  # ridge to the apron's end, never back
+    on_arc, on_apron = y > y_corner + 1e-6, y < y_corner - 1e-6
+    assert np.hypot(y[on_arc] - cy, z[on_arc] - cz) == pytest.approx(r + d, abs=2e-4)
+    assert z[on_apron] == pytest.approx(d, abs=1e-9)
+    # the corner itself is on the rail, and its two ends are where they belong (the roof is offset
+    # as a polyline of step/4 chords: the end's normal is off by half a chord's turn)
+    assert np.min(np.hypot(y - y_corner, z - d)) < step
+    assert track[0] == pytest.approx(p.point(0.0) + d * p.normal(0.0), abs=d * 0.5 * (step / 4) / r)
+    assert track[-1] == pytest.approx([-1.0, d], abs=1e-9)

@@ -149,8 +149,9 @@ def test_user_timestep_beyond_limit_warns_and_divergence_keeps_partial_results(t
     # bushings 128x stiffer than the default felt (E = 320 MPa) at 2 ms are 6x beyond their
     # 0.34 ms limit: the state blows up within 0.05 s. MuJoCo would reset it silently (clock back
     # to 0, "stable") unless its auto-reset is off: the run must stop as diverged with the records
-    # up to then
-    sc = _roof_only(columns=3, youngs_modulus_Pa=3.2e8).replace(numerics={"timestep_s": 0.002})
+    # up to then (the penetration check is lifted: it may stop the blow-up first)
+    sc = _roof_only(columns=3, youngs_modulus_Pa=3.2e8).replace(numerics={"timestep_s": 0.002,
+                                                                        "max_penetration_m": 1.0})
     res = engine.simulate(sc, duration_s=5.0)
     assert any("exceeds the stability limit" in w for w in res.summary["warnings"])
     assert not res.summary["stable"] and res.summary["stop_reason"].startswith("diverged: bad")
@@ -173,3 +174,20 @@ def test_short_quilt_on_gentle_slope_does_not_sink_into_roof():
     res = engine.simulate(sc, duration_s=3.0)
     assert res.summary["stable"]
     assert res.channels["max_penetration_m"].max() < 0.2 * sc.quilt.thickness_m
+
+
+def test_energies_with_a_model_built_without_them():
+    """``simulate(built=...)`` of a model built without the energy flag still books MuJoCo's
+    potential and kinetic energy: the same ledger as a run that builds its own (before issue 12
+    both read zero), and the caller's model is left as it was."""
+    from quiltroll.model import build
+
+    sc = _roof_only(columns=1)
+    b = build(sc)
+    flags = b.model.opt.enableflags
+    given = engine.simulate(sc, duration_s=1.0, energy=True, built=b).summary["energy"]
+    own = engine.simulate(sc, duration_s=1.0, energy=True).summary["energy"]
+    assert given["potential0_J"] != 0.0 and given["kinetic_J"] != 0.0
+    for key in ("potential0_J", "potential_J", "kinetic_J", "motor_J"):
+        assert given[key] == own[key], key
+    assert b.model.opt.enableflags == flags

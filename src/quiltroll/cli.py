@@ -381,6 +381,9 @@ def _study(args, stop) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    # headless rendering (snapshots, animations) through EGL unless the user chose a backend: MuJoCo
+    # reads MUJOCO_GL when it is first imported, which the commands below do
+    os.environ.setdefault("MUJOCO_GL", "egl")
     args = _parser().parse_args(argv)
     try:
         return {"run": _cmd_run, "theory": _cmd_theory, "study": _cmd_study,

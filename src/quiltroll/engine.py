@@ -21,6 +21,7 @@ from quiltroll import theory
 from quiltroll.drive import RAMP_S, reference_angle_rad
 from quiltroll.felt_contact import FeltContacts
 from quiltroll.model import Built, build
+from quiltroll.provenance import versions
 from quiltroll.result import CHANNEL_UNITS, DOUBLE_CHANNEL_UNITS, Result, summarize
 from quiltroll.scenario import AUTO, Scenario
 from quiltroll.sleeping import LaidQuilt, sleep_ahead_m
@@ -121,8 +122,12 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     wall0 = time.perf_counter()
     b = built or build(sc, energy=energy)
     ahead_m = sleep_ahead_m(sc)
-    # the laid quilt's sleep changes model fields: on a copy the run owns
-    m = copy.copy(b.model) if ahead_m > 0 else b.model
+    energy_off = energy and not b.model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_ENERGY
+    # the laid quilt's sleep changes model fields, and a model built without energies gets them:
+    # on a copy the run owns
+    m = copy.copy(b.model) if ahead_m > 0 or energy_off else b.model
+    if energy_off:
+        m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
     d = mujoco.MjData(m)
     q, sh = sc.quilt, sc.shaft
     dt = m.opt.timestep
@@ -345,6 +350,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
         "final_rolled_length_m": float(channels["rolled_length_m"][-1]) if len(channels["t_s"]) else 0.0,
         "motor_work_J": work,
         "warnings": list(b.warnings),
+        "versions": versions(),
         "sleep": ({"ahead_m": ahead_m, "asleep_at_start": laid.n_at_start, "asleep_at_end": laid.n_asleep,
                    "max_creep_m": laid.max_creep_m}
                   if laid is not None else {"ahead_m": 0.0}),

@@ -314,25 +314,37 @@ def offset_path(profile: RoofProfile, offset_m: float, step_m: float, extend_m: 
     """A track at ``offset_m`` [m] above the profile: points ``(y, z)`` [m] from the ridge to the
     apron's end (or the foot), about ``step_m`` [m] apart.
 
-    The offset of a convex profile is smooth: the kink at the foot becomes an arc of radius
-    ``offset_m`` about the foot. ``extend_m`` [m] continues the track straight past the ridge.
+    The offset curve of the roof (and the apron) is shapely's (``offset_curve``, round joins): at
+    the concave corner where the roof meets the apron the two offsets are trimmed at their
+    crossing. (Before issue 12 a convex corner's arc was inserted there, and the track folded back
+    13.5 cm at the foot.) ``extend_m`` [m] continues the track straight past the ridge.
     """
-    n_roof = max(2, int(math.ceil(profile.roof_length_m / step_m)) + 1)
+    import shapely
+
+    n_roof = max(2, int(math.ceil(4.0 * profile.roof_length_m / step_m)) + 1)
     u = np.linspace(0.0, profile.roof_length_m, n_roof)
-    roof = profile.point(u) + offset_m * profile.normal(u)
+    line = [profile.point(u)]
+    if profile.apron_m > 0:
+        foot = profile.point(profile.roof_length_m)
+        s = np.linspace(0.0, profile.apron_m, max(2, int(math.ceil(profile.apron_m / step_m)) + 1))[1:]
+        line.append(np.column_stack([foot[0] - s, np.full_like(s, foot[1])]))
+    base = shapely.LineString(np.vstack(line))
+    # shapely offsets to the left of travel for a positive distance; the line runs downhill and
+    # the track lies on the side of the roof's outward normal
+    down = profile.downhill(0.0)
+    side = 1.0 if float(np.array([-down[1], down[0]]) @ profile.normal(0.0)) > 0 else -1.0
+    off = base.offset_curve(side * offset_m, quad_segs=16, join_style="round")
+    if off.geom_type != "LineString":
+        raise ValueError(f"the offset of the roof at {offset_m} m is not one curve ({off.geom_type})")
+    n = max(2, int(math.ceil(off.length / step_m)) + 1)
+    track = np.array([off.interpolate(x).coords[0] for x in np.linspace(0.0, off.length, n)])
+    top = profile.point(0.0) + offset_m * profile.normal(0.0)
+    if np.hypot(*(track[-1] - top)) < np.hypot(*(track[0] - top)):
+        track = track[::-1]  # GEOS reverses a right-hand offset: ridge first
     parts = []
     if extend_m > 0:
         t = -profile.downhill(0.0)  # uphill tangent at the ridge
         s = np.linspace(extend_m, 0.0, max(2, int(math.ceil(extend_m / step_m)) + 1))[:-1]
-        parts.append(roof[0] + s[:, None] * t)
-    parts.append(roof)
-    if profile.apron_m > 0:
-        foot = profile.point(profile.roof_length_m)
-        a_foot = profile.foot_slope_rad
-        n_arc = max(2, int(math.ceil(offset_m * a_foot / step_m)) + 1)
-        a = np.linspace(a_foot, 0.0, n_arc)[1:]
-        parts.append(foot + offset_m * np.column_stack([-np.sin(a), np.cos(a)]))
-        n_ap = max(2, int(math.ceil(profile.apron_m / step_m)) + 1)
-        s = np.linspace(0.0, profile.apron_m, n_ap)[1:]
-        parts.append(np.column_stack([foot[0] - s, np.full_like(s, foot[1] + offset_m)]))
+        parts.append(track[0] + s[:, None] * t)
+    parts.append(track)
     return np.vstack(parts)

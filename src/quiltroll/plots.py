@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+# Figures are made without pyplot: no global state, no backend to choose (savefig draws with Agg),
+# nothing changed for a program that imports this module.
 
 
 def torque_figure(ch: dict, title: str = "", theory: dict | None = None):
@@ -17,7 +17,8 @@ def torque_figure(ch: dict, title: str = "", theory: dict | None = None):
     rolled_length_m``) or, for a theory-only figure, the channels of
     :func:`quiltroll.theory.theory_curve`.
     """
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, height_ratios=[2, 1])
+    fig = Figure(figsize=(9, 6.5))
+    (ax, ax2) = fig.subplots(2, 1, sharex=True, height_ratios=[2, 1])
     if "torque_Nm" in ch:
         ax.plot(ch["t_s"], ch["torque_Nm"], color="C0", lw=0.9, label="simulated drive torque")
     ax.plot(ch["t_s"], ch["theory_torque_Nm"], color="C3", lw=1.6,
@@ -43,13 +44,13 @@ def torque_figure(ch: dict, title: str = "", theory: dict | None = None):
 
 def save(fig, path: str | Path) -> Path:
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return Path(path)
 
 
 def overlay_figure(channels: dict[str, dict], smoother, title: str = ""):
     """Several runs' drive torque (``smoother(ch)``) with their theory curves, one colour each."""
-    fig, ax = plt.subplots(figsize=(9, 5))
+    fig = Figure(figsize=(9, 5))
+    ax = fig.subplots()
     for i, (name, ch) in enumerate(channels.items()):
         ax.plot(ch["t_s"], smoother(ch), color=f"C{i}", lw=1.2, label=f"{name} simulated")
         ax.plot(ch["t_s"], ch["theory_torque_Nm"], color=f"C{i}", lw=1.0, ls="--", label=f"{name} theory")
@@ -66,7 +67,8 @@ def overlay_figure(channels: dict[str, dict], smoother, title: str = ""):
 def convergence_figure(table):
     """Peak, 1 s peak and mean torque (and mean ratio to theory) against rows, per grading and time
     step; cases that diverged are crosses at their partial values, off the lines."""
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
+    fig = Figure(figsize=(11, 4.5))
+    (ax, ax2) = fig.subplots(1, 2)
     done = ~table["stop"].astype(str).str.startswith("diverged")
     for i, ((grading, dt), grp) in enumerate(table.groupby(["grading", "dt_ms"])):
         g = grp.sort_values("rows")
@@ -97,7 +99,8 @@ def convergence_figure(table):
 
 def validation_figure(v, theory_fitted_Nm=None, title: str = ""):
     """Measured tests (aligned), their mean +- 1 std band, the simulation and the fitted theory."""
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, height_ratios=[2, 1])
+    fig = Figure(figsize=(9, 6.5))
+    (ax, ax2) = fig.subplots(2, 1, sharex=True, height_ratios=[2, 1])
     for i, (tid, tq) in enumerate(v.tests_Nm.items()):
         ax.plot(v.t_s, tq, lw=0.6, alpha=0.5, color="0.5", label="measured tests" if i == 0 else None)
     ax.fill_between(v.t_s, v.mean_Nm - v.std_Nm, v.mean_Nm + v.std_Nm, color="C1", alpha=0.3,
@@ -125,7 +128,8 @@ def validation_figure(v, theory_fitted_Nm=None, title: str = ""):
 def fig7_figure(ch: dict, title: str = ""):
     """Fig. 7-style plot of a double-side run: slope at both ends, both motors' torque and current,
     and the left-right deviation with the controller's speed correction."""
-    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    fig = Figure(figsize=(9, 8))
+    (a1, a2, a3) = fig.subplots(3, 1, sharex=True)
     t = ch["t_s"]
     a1.plot(t, ch["slope_left_deg"], color="C0", label="left end")
     a1.plot(t, ch["slope_right_deg"], color="C3", ls="--", label="right end")

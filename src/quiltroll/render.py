@@ -3,7 +3,9 @@
 overlaid, and a matplotlib side view of the fragments that needs no OpenGL.
 
 Headless rendering uses EGL (Mesa's software renderer on a machine without a GPU) unless
-``MUJOCO_GL`` is set, e.g. to ``osmesa`` (the package sets the default on import).
+``MUJOCO_GL`` is set, e.g. to ``osmesa``. MuJoCo reads ``MUJOCO_GL`` when it is first imported:
+the ``quiltroll`` command sets the EGL default before it imports anything (``cli.entry``); a
+program of its own sets it before ``import mujoco``. Importing ``quiltroll`` changes nothing.
 """
 
 from __future__ import annotations
@@ -82,7 +84,7 @@ def _renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer
     """An offscreen renderer, or RuntimeError where GLFW would need a display it has not got.
 
     MuJoCo picks its OpenGL backend when it is first imported: a program that imports ``mujoco``
-    before ``quiltroll`` (which defaults ``MUJOCO_GL`` to ``egl``) gets GLFW, and on a headless
+    before setting ``MUJOCO_GL`` gets GLFW, and on a headless
     machine GLFW fails once and then aborts the process on the next try.
     """
     backend = getattr(getattr(mujoco, "GLContext", None), "__module__", "")
@@ -154,13 +156,15 @@ def video(rep: Replay, path: str | Path, fps: float = 10.0, width: int = 640, he
 def side_view_figure(rep: Replay, times_s):
     """Matplotlib side view (y-z) of the fragments of the middle column and the shaft at chosen
     times, over the roof profile: usable where OpenGL rendering is not."""
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Circle
 
     b = rep.built
     prof = b.profile
     u = np.linspace(0, prof.total_length_m, 400)
     roof = prof.point(u)
-    fig, ax = plt.subplots(figsize=(9, 6))
+    fig = Figure(figsize=(9, 6))
+    ax = fig.subplots()
     ax.plot(roof[:, 0], roof[:, 1], color="0.4", lw=2, label="roof")
     col = b.frag_body[:, b.frag_body.shape[1] // 2]
     r0 = rep.scenario.shaft.radius_m
@@ -170,7 +174,7 @@ def side_view_figure(rep: Replay, times_s):
         xy = d.xipos[col][:, 1:]
         ax.plot(xy[:, 0], xy[:, 1], ".-", ms=3, lw=0.8, color=f"C{k}", label=f"t = {rep.t_s[i]:.1f} s")
         c = rep.shaft_center(i)
-        ax.add_patch(plt.Circle(c, r0, color=f"C{k}", fill=False))
+        ax.add_patch(Circle(c, r0, color=f"C{k}", fill=False))
     ax.set_aspect("equal")
     ax.set_xlabel("y [m] (across the span)")
     ax.set_ylabel("z [m]")
