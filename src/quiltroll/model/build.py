@@ -89,6 +89,10 @@ class Built:
     bend_dofs: list[tuple[int, int]]
     felt_compliance: tuple[np.ndarray, np.ndarray] | None = None
 
+    def __getstate__(self) -> dict:
+        """Pickled without its MjSpec (not picklable; a run never needs it): checkpoints."""
+        return self.__dict__ | {"spec": None}
+
     def end_yz(self, data: mujoco.MjData, side: str) -> np.ndarray:
         """Position (y, z) [m] of a shaft end ("left"/"right"; "mid" in the single layout)."""
         kind, ref = self.ends[side]

@@ -1,0 +1,59 @@
+"""The summary of a run, computed afterwards from its records (and what the run reports of itself)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from quiltroll.drive import RAMP_S
+from quiltroll.result import summarize
+
+IN_STEP_DEG = 0.5
+"""Slope deviation [deg] under which the two shaft ends count as back in step."""
+
+
+def roll_summary(channels: dict[str, np.ndarray], record_interval_s: float) -> dict:
+    """Peak and mean figures of the roll-up after the drive's speed ramp (and the record interval
+    that ends it); the start-up transient's peak apart."""
+    ramp_end = RAMP_S + record_interval_s
+    up = (channels["phase"] == 0) & (channels["t_s"] > ramp_end + 1e-9)
+    summary = summarize({k: v[up] for k, v in channels.items()})
+    start = channels["t_s"] <= ramp_end + 1e-9
+    summary["startup_max_torque_Nm"] = float(channels["torque_Nm"][start].max()) if start.any() else None
+    return summary
+
+
+def summarize_release(ch: dict[str, np.ndarray]) -> dict:
+    """Torque figures of the release phase (drive reversed) [N m]. The torque (winding sense) stays
+    positive while the motor holds the roll's weight on the slope; its power is then negative."""
+    rel = ch["phase"] == 1
+    if not rel.any():
+        return {"started": False}
+    tq = ch["torque_Nm"][rel]
+    return {"started": True, "t_start_s": float(ch["t_s"][rel][0]), "min_torque_Nm": float(tq.min()),
+            "max_torque_Nm": float(tq.max()), "mean_torque_Nm": float(tq.mean()),
+            "final_rolled_length_m": float(ch["rolled_length_m"][rel][-1])}
+
+
+def summarize_double(ch: dict[str, np.ndarray], yield_Pa: float) -> dict:
+    """Deviation and shaft-strength figures of a double-layout run."""
+    dev = ch["deviation_deg"]
+    i = int(np.argmax(np.abs(dev)))
+    back = np.nonzero(np.abs(dev[i:]) < IN_STEP_DEG)[0]
+    j = int(np.argmax(ch["stress_max_Pa"]))
+    stress = float(ch["stress_max_Pa"][j])
+    return {
+        "max_deviation_deg": float(dev[i]),
+        "t_at_max_deviation_s": float(ch["t_s"][i]),
+        "max_deviation_m": float(ch["deviation_m"][int(np.argmax(np.abs(ch["deviation_m"])))]),
+        "t_back_in_step_s": float(ch["t_s"][i + back[0]]) if len(back) and abs(dev[i]) >= IN_STEP_DEG else None,
+        "final_deviation_deg": float(dev[-1]),
+        "max_torque_left_Nm": float(ch["torque_left_Nm"].max()),
+        "max_torque_right_Nm": float(ch["torque_right_Nm"].max()),
+        "max_current_left_A": float(ch["current_left_A"].max()),
+        "max_current_right_A": float(ch["current_right_A"].max()),
+        "max_torsion_Nm": float(ch["torsion_max_Nm"].max()),
+        "max_bending_Nm": float(ch["bending_max_Nm"].max()),
+        "max_von_mises_Pa": stress,
+        "min_safety_factor": yield_Pa / stress if stress > 0 else float("inf"),
+        "t_at_min_safety_s": float(ch["t_s"][j]),
+    }
