@@ -13,6 +13,7 @@ import os
 import sys
 from pathlib import Path
 
+from quiltroll import atomic
 from quiltroll.errors import ScenarioError
 
 
@@ -71,9 +72,15 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="simulate a roll-up and write timeseries, summary, scenario, plot")
     run.add_argument("scenario", nargs="?", help="scenario TOML (overlays the built-in paper default)")
-    run.add_argument("--out", default="runs/default", help="output directory (default: runs/default)")
-    run.add_argument("--duration", type=_positive, help="simulated time [s] (default: until wound)")
+    run.add_argument("--out", help="output directory (default: runs/default)")
+    run.add_argument("--duration", type=_positive,
+                     help="simulated time [s] (default: until wound; with --resume: the time to go on to)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--checkpoint-every", type=_positive, metavar="S",
+                     help="save the whole state to OUT/checkpoint.pkl every S simulated seconds (atomically), "
+                          "and at the end of a run stopped by its duration or an interrupt")
+    run.add_argument("--resume", metavar="DIR",
+                     help="go on with the run saved in DIR/checkpoint.pkl (its scenario; results into DIR)")
     th = sub.add_parser("theory", help="quasi-static load curve of Eq. 3-13 (no simulation)")
     th.add_argument("scenario", nargs="?", help="scenario TOML")
     th.add_argument("--out", default="runs/theory", help="output directory (default: runs/theory)")
@@ -191,12 +198,13 @@ def _cmd_validate(args) -> int:
     table = pd.DataFrame({"t_s": v.t_s, "simulated_Nm": v.simulated_Nm, "measured_mean_Nm": v.mean_Nm,
                           "measured_std_Nm": v.std_Nm, "theory_fitted_k_Nm": fitted,
                           **{f"test_{k}_Nm": val for k, val in v.tests_Nm.items()}})
-    table.to_csv(out / "aligned.csv", index=False, float_format="%.6g")
+    with atomic.replacing(out / "aligned.csv") as tmp:
+        table.to_csv(tmp, index=False, float_format="%.6g")
     summary = {"measured": args.measured, "motor_constant_Nm_A": constants.k_Nm_A,
                "no_load_current_A": constants.i0_A, "fitted_k": v.fitted_k, "mean": v.mean_metrics,
                "tests": v.per_test}
-    (out / "validation.json").write_text(json.dumps(summary, indent=2) + "\n")
-    (out / "scenario.toml").write_text(sc.dumps())
+    atomic.write_text(out / "validation.json", json.dumps(summary, indent=2) + "\n")
+    atomic.write_text(out / "scenario.toml", sc.dumps())
     cols = [("test", "test", ""), ("shift_s", "time shift [s]", ".2f"), ("max_abs_err_Nm", "max abs err [N m]", ".2f"),
             ("mean_abs_err_Nm", "mean abs err [N m]", ".2f"), ("rms_Nm", "RMS [N m]", ".2f"),
             ("bias_Nm", "bias [N m]", "+.2f"), ("gain", "gain", ".3f"), ("offset_Nm", "offset [N m]", "+.2f"),
@@ -263,8 +271,9 @@ def _cmd_theory(args) -> int:
     curve = theory.theory_curve(sc)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    pd.DataFrame(curve).to_csv(out / "theory.csv", index=False, float_format="%.6g")
-    (out / "scenario.toml").write_text(sc.dumps())
+    with atomic.replacing(out / "theory.csv") as tmp:
+        pd.DataFrame(curve).to_csv(tmp, index=False, float_format="%.6g")
+    atomic.write_text(out / "scenario.toml", sc.dumps())
     plots.save(plots.torque_figure(curve, title="Quasi-static roll-up load, Eq. 13"), out / "theory.png")
     i = int(curve["theory_torque_Nm"].argmax())
     print(f"theory peak {curve['theory_torque_Nm'][i]:.2f} N m at t = {curve['t_s'][i]:.1f} s, "
@@ -284,16 +293,30 @@ def _run(args, stop) -> int:
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
     from quiltroll import engine, plots, scenario, theory
-    from quiltroll.model import build
+    from quiltroll.run import checkpoint
 
     console = Console(stderr=True)
-    sc = scenario.load(args.scenario)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ScenarioError("--out", f"must be a folder (new or existing); {out} is a file")
-    built = build(sc)
-    for w in built.warnings:
-        console.print(f"[yellow]warning:[/] {w}")
+    if args.resume:
+        if args.scenario or args.out:
+            raise ScenarioError("--resume", "takes the scenario and the folder of the saved run: give neither "
+                                            "a scenario nor --out")
+        out = Path(args.resume)
+        run, every_s = checkpoint.load(out)
+        sc = run.sc
+        if args.duration is not None:
+            run.set_duration(args.duration)
+        console.print(f"resuming {out} at t = {run.st.d.time:.2f} s simulated, to {run.duration_s:.1f} s")
+    else:
+        sc = scenario.load(args.scenario)
+        out = Path(args.out or "runs/default")
+        if out.exists() and not out.is_dir():
+            raise ScenarioError("--out", f"must be a folder (new or existing); {out} is a file")
+        run = engine.Run(sc, duration_s=args.duration, keep_states=STATE_INTERVAL_S)
+        every_s = None
+        for w in run.st.b.warnings:
+            console.print(f"[yellow]warning:[/] {w}")
+    every_s = args.checkpoint_every or every_s
+    saver = checkpoint.Checkpointer(out, every_s) if every_s else None
     with Progress(TextColumn("[bold]roll-up"), BarColumn(), TextColumn("{task.fields[t]:.1f} s sim"),
                   TimeElapsedColumn(), TimeRemainingColumn(), console=console,
                   disable=args.quiet or not console.is_terminal) as bar:
@@ -302,15 +325,19 @@ def _run(args, stop) -> int:
         def progress(t_s, total_s):
             bar.update(task, completed=min(t_s / total_s, 1.0), t=t_s)
 
-        res = engine.simulate(sc, duration_s=args.duration, progress=progress, built=built,
-                              keep_states=STATE_INTERVAL_S, should_stop=stop)
-    res.save(out)
+        run.advance(progress, stop, saver)
+        if saver is not None:
+            saver.final(run)
+    res = run.result()
+    built = run.st.b
+    res.save(out, summary=False)  # summary.json last, after the figures and the report
     plots.save(plots.torque_figure(res.channels, title="quiltroll roll-up: drive torque",
                                    theory=theory.theory_curve(sc)), out / "torque.png")
-    _run_report(out, sc, res, console)
     if sc.machine.layout == "double" and len(res.channels["t_s"]):
         plots.save(plots.fig7_figure(res.channels, title="double-side machine: ends, motors, deviation"),
                    out / "fig7.png")
+    _run_report(out, sc, res, console)
+    res.save_summary(out)
     s = res.summary
     for w in s["warnings"][len(built.warnings):]:  # found during the run (e.g. shaft safety factor)
         console.print(f"[yellow]warning:[/] {w}")
@@ -336,8 +363,9 @@ def _run(args, stop) -> int:
         console.print("[red]the run diverged; the partial results above were kept[/]")
         return 1
     if stop.requested is not None:
+        resume = f"; go on with: quiltroll run --resume {out}" if saver is not None else ""
         console.print(f"interrupted by {stop.requested.name} at t = {s['sim_s']:.2f} s simulated; "
-                      f"the results up to then are in {out}")
+                      f"the results up to then are in {out}{resume}")
         return stop.exit_code
     return 0
 

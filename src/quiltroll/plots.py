@@ -6,6 +6,8 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from quiltroll import atomic
+
 # Figures are made without pyplot: no global state, no backend to choose (savefig draws with Agg),
 # nothing changed for a program that imports this module.
 
@@ -43,7 +45,8 @@ def torque_figure(ch: dict, title: str = "", theory: dict | None = None):
 
 
 def save(fig, path: str | Path) -> Path:
-    fig.savefig(path, dpi=120)
+    with atomic.replacing(path) as tmp:
+        fig.savefig(tmp, dpi=120)
     return Path(path)
 
 

@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 import pandas as pd
 
+from quiltroll import atomic
 from quiltroll.errors import ScenarioError
 from quiltroll.model import Built, build
 from quiltroll.scenario import Scenario, load
@@ -109,7 +110,8 @@ def snapshots(rep: Replay, times_s, out_dir: str | Path, width: int = 640, heigh
             for view, cam in _cameras(rep, d).items():
                 r.update_scene(d, camera=cam)
                 f = out / f"snap_{view}_t{rep.t_s[i]:06.1f}.png"
-                iio.imwrite(f, r.render())
+                with atomic.replacing(f) as tmp:
+                    iio.imwrite(tmp, r.render())
                 files.append(f)
     return files
 
@@ -143,7 +145,7 @@ def video(rep: Replay, path: str | Path, fps: float = 10.0, width: int = 640, he
     kw = {"fps": fps} if p.suffix != ".gif" else {"duration": 1.0 / fps}
     if p.suffix != ".gif":
         kw.update(codec="libx264", macro_block_size=8)
-    with _renderer(rep.built.model, height, width) as r, iio2.get_writer(p, **kw) as w:
+    with atomic.replacing(p) as tmp, _renderer(rep.built.model, height, width) as r, iio2.get_writer(tmp, **kw) as w:
         for i in range(len(rep.t_s)):
             d = rep.data_at(i)
             r.update_scene(d, camera=_cameras(rep, d)[view])

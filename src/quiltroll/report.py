@@ -6,6 +6,8 @@ import platform
 from collections.abc import Sequence
 from pathlib import Path
 
+from quiltroll import atomic
+
 
 def md_table(rows: Sequence[dict], columns: Sequence[tuple[str, str, str]]) -> str:
     """Markdown table; ``columns`` are ``(key, header, format)`` with a ``str.format`` spec."""
@@ -47,6 +49,4 @@ def write(path: str | Path, title: str, sections: Sequence[tuple[str, str]]) -> 
     parts = [f"# {title}\n"]
     for heading, text in sections:
         parts.append(f"## {heading}\n\n{text.rstrip()}\n")
-    p = Path(path)
-    p.write_text("\n".join(parts))
-    return p
+    return atomic.write_text(path, "\n".join(parts))

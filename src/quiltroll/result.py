@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from quiltroll import atomic
+
 CHANNEL_UNITS: dict[str, str] = {
     "t_s": "s",
     "phase": "-",
@@ -72,17 +74,25 @@ class Result:
         """Channels as a DataFrame with one column per channel (names carry the units)."""
         return pd.DataFrame(self.channels)
 
-    def save(self, out_dir: str | Path) -> Path:
-        """Write ``timeseries.csv``, ``summary.json``, ``scenario.toml`` and, if states were kept,
-        ``states.npz`` (``t_s``, ``qpos``, ``record``; exact float64 for replay) into ``out_dir``."""
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        self.to_pandas().to_csv(out / "timeseries.csv", index=False, float_format="%.6g")
-        (out / "summary.json").write_text(json.dumps(self.summary, indent=2) + "\n")
-        (out / "scenario.toml").write_text(self.scenario_toml)
+    def save(self, out_dir: str | Path, summary: bool = True) -> Path:
+        """Write ``timeseries.csv``, ``scenario.toml``, if states were kept ``states.npz``
+        (``t_s``, ``qpos``, ``record``; exact float64 for replay) and then (unless ``summary`` is
+        False: :meth:`save_summary` later, after the figures) ``summary.json`` into ``out_dir``,
+        each file atomically (:mod:`quiltroll.atomic`)."""
+        out = atomic.begin(out_dir)
+        with atomic.replacing(out / "timeseries.csv") as tmp:
+            self.to_pandas().to_csv(tmp, index=False, float_format="%.6g")
+        atomic.write_text(out / "scenario.toml", self.scenario_toml)
         if self.states:
-            np.savez_compressed(out / "states.npz", **self.states)
+            with atomic.replacing(out / "states.npz") as tmp:
+                np.savez_compressed(tmp, **self.states)
+        if summary:
+            self.save_summary(out)
         return out
+
+    def save_summary(self, out_dir: str | Path) -> Path:
+        """Write ``summary.json`` (atomically): the mark of a complete run folder."""
+        return atomic.write_text(Path(out_dir) / "summary.json", json.dumps(self.summary, indent=2) + "\n")
 
 
 def summarize(ch: dict[str, np.ndarray]) -> dict:

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from quiltroll import plots, report, theory
+from quiltroll import atomic, plots, report, theory
 from quiltroll.presets.table2 import STUDIES, TABLE2
 from quiltroll.result import Result
 from quiltroll.errors import ScenarioError
@@ -235,7 +235,8 @@ def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float
         q = scenarios[name].quilt
         rows.append({"thickness_cm": q.thickness_m * 100, "length_cm": q.length_m * 100, **case_row(name, res)})
     table = pd.DataFrame(rows)
-    table.to_csv(out / "table2.csv", index=False, float_format="%.4g")
+    with atomic.replacing(out / "table2.csv") as tmp:
+        table.to_csv(tmp, index=False, float_format="%.4g")
     plots.save(plots.overlay_figure({n: r.channels for n, r in results.items()}, smoothed,
                                     title="Fig. 9 — load curves of Table 2 (smoothed over 2 s) and theory"),
                out / "fig9_overlay.png")
@@ -344,7 +345,8 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
         for col in measures:
             table.loc[grp.index, f"{col}_vs_finest"] = grp[col] / finest[col] - 1.0
             table.loc[grp.index, f"{col}_change"] = grp[col] / grp[col].shift(1) - 1.0
-    table.to_csv(out / "convergence.csv", index=False, float_format="%.4g")
+    with atomic.replacing(out / "convergence.csv") as tmp:
+        table.to_csv(tmp, index=False, float_format="%.4g")
     plots.save(plots.convergence_figure(table), out / "convergence.png")
     plots.save(plots.overlay_figure({n: results[n].channels for n in table["case"]}, smoothed,
                                     title="Drive torque by discretisation (smoothed over 2 s)"), out / "curves.png")

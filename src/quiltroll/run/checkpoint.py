@@ -51,7 +51,8 @@ class Checkpointer:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         tmp = self.path.with_name(self.path.name + ".tmp")
         with open(tmp, "wb") as f:
-            pickle.dump({"versions": versions(), "run": run}, f, protocol=pickle.HIGHEST_PROTOCOL)
+            pickle.dump({"versions": versions(), "run": run, "every_s": self.every_s}, f,
+                        protocol=pickle.HIGHEST_PROTOCOL)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, self.path)
@@ -59,7 +60,7 @@ class Checkpointer:
 
 
 def load(run_dir: str | Path):
-    """The :class:`quiltroll.engine.Run` saved in ``run_dir``; ScenarioError if there is none or it
+    """The :class:`quiltroll.engine.Run` saved in ``run_dir`` and its checkpoint interval [s]; ScenarioError if there is none or it
     was written by other versions of quiltroll or its dependencies."""
     path = Path(run_dir) / NAME
     if not path.is_file():
@@ -71,4 +72,4 @@ def load(run_dir: str | Path):
         raise ScenarioError("--resume", f"{path} is not a readable checkpoint ({type(exc).__name__})") from None
     if saved.get("versions") != versions():
         raise ScenarioError("--resume", f"{path} was written with {saved.get('versions')}; running {versions()}")
-    return saved["run"]
+    return saved["run"], saved["every_s"]
