@@ -110,3 +110,52 @@ def test_rail_offset_is_trimmed_at_the_concave_foot():
     assert np.min(np.hypot(y - y_corner, z - d)) < step
     assert track[0] == pytest.approx(p.point(0.0) + d * p.normal(0.0), abs=d * 0.5 * (step / 4) / r)
     assert track[-1] == pytest.approx([-1.0, d], abs=1e-9)
+
+
+def _profiles():
+    """The fitted arc (4001 samples) and a roof of 200 points on the same arch, each with and
+    without an apron, and a coarse survey of 10 points (corners far apart)."""
+    arc = geometry.fit_arc(W, H, RIDGE)
+    a = np.linspace(arc.ridge_slope_rad, arc.foot_slope_rad, 200)
+    cy, cz = arc.center_yz
+    pts = np.column_stack([cy - arc.radius_m * np.sin(a), cz + arc.radius_m * np.cos(a)])
+    out = {}
+    for apron in (0.0, 0.6):
+        out[f"arc, apron {apron}"] = geometry.arc_profile(W, H, RIDGE, apron_m=apron)
+        out[f"points, apron {apron}"] = geometry.points_profile(pts, apron_m=apron)
+    coarse = pts[::25]
+    out["coarse points, apron 0.6"] = geometry.points_profile(np.vstack([coarse, pts[-1:]]), apron_m=0.6)
+    return out
+
+
+@pytest.mark.parametrize("name", ["arc, apron 0.0", "arc, apron 0.6", "points, apron 0.0", "points, apron 0.6",
+                                  "coarse points, apron 0.6"])
+def test_scalar_projection_equals_the_batched_one(name):
+    """RoofProfile.project has two implementations: one point (a pruned search over blocks of
+    segments, used by touch() at every record) and a batch (every point against every segment,
+    used for the fragments). On 3000 random points around the profile, beyond its ends and far off
+    it, both give the same foot and signed distance, and touch() gives the batch's contact point and
+    slope (point() and slope_rad() at the batch's u). And the foot is the nearest surface point: no
+    point of a 1 mm sampling of the profile is nearer (brute force, no code of project reused)."""
+    p = _profiles()[name]
+    rng = np.random.default_rng(12)
+    u0 = rng.uniform(-0.3, p.total_length_m + 0.3, 3000)
+    off = rng.uniform(-0.05, 0.6, 3000)
+    pts = p.point(u0) + off[:, None] * p.normal(u0) + rng.normal(0.0, 0.02, (3000, 2))
+    pts[:100] = rng.uniform([-2.0, -1.0], [4.0, 4.0], (100, 2))  # far from the roof as well
+    u_batch, d_batch = p.project(pts)
+    u_one = np.array([float(p.project(q)[0]) for q in pts])
+    d_one = np.array([float(p.project(q)[1]) for q in pts])
+    np.testing.assert_allclose(d_one, d_batch, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(u_one, u_batch, rtol=0, atol=1e-9)
+    for q, u, d in zip(pts[::10], u_batch[::10], d_batch[::10]):
+        tu, tpoint, tslope, tdist = p.touch(q)
+        assert tu == pytest.approx(u, abs=1e-9) and tdist == pytest.approx(d, abs=1e-12)
+        np.testing.assert_allclose(tpoint, p.point(u), atol=1e-12)
+        assert tslope == pytest.approx(float(p.slope_rad(u)), abs=1e-12)
+    samples = p.point(np.linspace(0.0, p.total_length_m, int(p.total_length_m / 1e-3) + 1))
+    sub = pts[::6]
+    nearest = np.sqrt(((sub[:, None, :] - samples[None, :, :]) ** 2).sum(axis=2)).min(axis=1)
+    to_foot = np.hypot(*(sub - p.point(u_batch[::6])).T)
+    assert np.all(to_foot <= nearest + 1e-12)
+    assert np.all(nearest - to_foot < 1e-3)  # and the sampling finds it to within its spacing
