@@ -113,14 +113,34 @@ def test_reduced_grid_needs_a_symmetric_case():
         sc.replace(machine={"layout": "double"}, drive={"speed_mismatch": 0.02})
 
 
-def test_every_example_scenario_loads():
-    from pathlib import Path
+def test_every_example_holds_its_file_and_roundtrips(tmp_path):
+    """Two things validation does not check, for every example: the loaded scenario holds each
+    value its file sets (the file read here with tomllib, not through the overlay), and its
+    resolved scenario, written by dumps() and loaded again from elsewhere, is unchanged (every
+    section and value, the same roof file, the same rows, the same TOML)."""
+    import tomllib
 
     files = sorted((Path(__file__).resolve().parents[1] / "examples").rglob("*.toml"))
     assert len(files) >= 8
-    for f in files:
+    for n, f in enumerate(files):
         sc = scenario.load(f)
-        assert sc.quilt.length_m > 0, f
+        for sec, values in tomllib.loads(f.read_text()).items():
+            for key, value in values.items():
+                got = getattr(getattr(sc, sec), key)
+                if key == "profile_csv":  # relative to the example's folder
+                    assert Path(sc.base_dir, got).resolve() == (f.parent / value).resolve(), f
+                else:
+                    assert got == value, (f, sec, key)
+        out = tmp_path / f"{n}_{f.name}"
+        out.write_text(sc.dumps())
+        back = scenario.load(out)
+        assert back.dumps() == sc.dumps(), f
+        a, b = sc.to_dict(), back.to_dict()
+        for d, base in ((a, sc.base_dir), (b, back.base_dir)):
+            csv = d["greenhouse"]["profile_csv"]
+            d["greenhouse"]["profile_csv"] = str(Path(base, csv).resolve()) if csv else ""
+        assert a == b, f
+        assert list(back.row_lengths_m) == list(sc.row_lengths_m), f
 
 
 def test_run_out_naming_a_file_is_a_one_line_error(tmp_path, capsys):
