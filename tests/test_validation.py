@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from quiltroll import cli, theory, validation
+from quiltroll import cli, validation
 from quiltroll.errors import ScenarioError
 
 
@@ -59,11 +59,28 @@ def test_alignment_recovers_a_known_clock_shift():
     assert validation.best_shift_s(t_meas, tq_meas, t_sim, tq_sim, 10.0, 0.01) == pytest.approx(2.37, abs=0.011)
 
 
-def test_fitted_k_recovers_known_k(default_scenario):
-    sc = default_scenario.replace(theory={"rolling_resistance_k": 0.12})
-    c = theory.theory_curve(sc)
-    k = validation.fit_k(c["theory_torque_Nm"], c["rolled_length_m"], np.radians(c["slope_deg"]), sc)
-    assert k == pytest.approx(0.12, rel=1e-9)
+def test_fitted_k_from_torques_computed_by_hand(default_scenario):
+    """fit_k against torques worked out by hand (not by Eq. 13's code) at two points of the roll
+    path, for the default (L = 3 m, rho_A = 100 kg/m^3 x 0.015 m = 1.5 kg/m^2, m0 = 16.08 kg,
+    r0 = 0.033 m, delta = 0.015 m) and a true k = 0.12:
+
+    S = 1 m, alpha = 30 deg: G = (16.08 + 3 x 1 x 1.5) 9.81 = 201.8898 N,
+    r = sqrt(0.033^2 + 1 x 0.015/pi) = 0.0765745 m, k cos a + sin a = 0.1039230 + 0.5 = 0.6039230,
+    M = 201.8898 x 0.0765745 x 0.6039230 = 9.336411 N m;
+    S = 2 m, alpha = 50 deg: G = (16.08 + 9) 9.81 = 246.0348 N, r = sqrt(0.001089 + 0.0095493) =
+    0.1031421 m, 0.12 x 0.6427876 + 0.7660444 = 0.8431790, M = 21.39697 N m.
+    (7 digits: k to ~1e-7, dM/dk = G r cos a = 13.4 and 16.3 N m.)"""
+    s, a = np.array([1.0, 2.0]), np.radians([30.0, 50.0])
+    assert validation.fit_k([9.336411, 21.39697], s, a, default_scenario) == pytest.approx(0.12, rel=1e-5)
+    # no rolling resistance: only the slope term, M = G r sin a = 7.729801 and 19.43957 N m
+    assert validation.fit_k([7.729801, 19.43957], s, a, default_scenario) == pytest.approx(0.0, abs=1e-6)
+    # the double layout: the flanges hang on the shaft (5 % of each 4 kg frame: + 0.4 kg to m0) and
+    # the frames are towed on their rails (2 x (3.8 + 4 x 0.1) = 8.4 kg, slope component only):
+    # S = 1 m: G = 20.98 x 9.81 = 205.8138 N, towed 8.4 x 9.81 x 0.5 = 41.202 N,
+    # M = 0.0765745 (205.8138 x 0.6039230 + 41.202) = 12.67290 N m; S = 2 m: G = 249.9588 N,
+    # towed 8.4 x 9.81 x 0.7660444 = 63.12513 N, M = 0.1031421 (249.9588 x 0.8431790 + 63.12513) = 28.24909 N m
+    double = default_scenario.replace(machine={"layout": "double"})
+    assert validation.fit_k([12.67290, 28.24909], s, a, double) == pytest.approx(0.12, rel=1e-5)
 
 
 def _fake_run(tmp_path, default_scenario):
