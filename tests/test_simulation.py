@@ -59,13 +59,18 @@ def test_reduced_model_equals_the_full_grid(small_grid_run):
 
 
 def test_sleep_distance_auto():
-    # "auto": twice the theory's final roll radius (Eq. 13) plus two fragment lengths; by hand for
-    # the default: 2 sqrt(0.033^2 + 3.0 * 0.015 / pi) + 2 * 3.0 / 35 = 0.41973 m. The double
-    # layout keeps the quilt awake (docstring of quiltroll.sleeping.sleep_ahead_m)
+    """"auto": twice the theory's final roll radius (Eq. 12 at the whole quilt length) plus two
+    fragment lengths, by hand. Default (3 m, 1.5 cm, 35 rows): r = sqrt(0.033^2 + 3.0 x 0.015/pi)
+    = sqrt(0.001089 + 0.0143239) = 0.1241489 m, 2 r + 2 x 3.0/35 = 0.2482978 + 0.1714286 =
+    0.4197264 m. A 2 m quilt of 2 cm in 40 rows: r = sqrt(0.001089 + 2.0 x 0.02/pi) = 0.1175644 m,
+    2 r + 2 x 0.05 = 0.3351289 m. The double layout keeps the quilt awake (docstring of
+    quiltroll.sleeping.sleep_ahead_m); a distance given is used as it is."""
     from quiltroll.sleeping import sleep_ahead_m
 
     sc = presets.default()
-    assert sleep_ahead_m(sc) == pytest.approx(2 * np.sqrt(0.033**2 + 3.0 * 0.015 / np.pi) + 2 * 3.0 / 35)
+    assert sleep_ahead_m(sc) == pytest.approx(0.4197264, abs=1e-7)
+    other = sc.replace(quilt={"length_m": 2.0, "thickness_m": 0.02, "rows": 40})
+    assert sleep_ahead_m(other) == pytest.approx(0.3351289, abs=1e-7)
     assert sleep_ahead_m(sc.replace(machine={"layout": "double"})) == 0.0
     assert sleep_ahead_m(sc.replace(numerics={"sleep_ahead_m": 0.3})) == 0.3
 
