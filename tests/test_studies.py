@@ -65,28 +65,57 @@ def test_table2_study_writes_cases_figures_table_and_report(tmp_path):
     assert "(case4_t1.5cm_L200cm/sideview.png)" in text and "case4_t1.5cm_L200cm/snapshots/snap_side_" in text
     # six findings: two studies x (raw peak, smoothed peak, theory peak)
     assert len(st.findings) == 6 and all(isinstance(f["holds"], bool) for f in st.findings)
-    # cases 1 and 3 are the same condition: same numbers
+    # cases 1 and 3 are the same condition: the study ran it once (the report says so), and case
+    # 3's scenario run alone, outside the study and its pool, gives the table's case-1 and case-3
+    # figures exactly (MuJoCo is deterministic); the thicker case 2 differs
+    from quiltroll import engine
+
+    assert st.results["case1_t1.5cm_L300cm"] is st.results["case3_t1.5cm_L300cm"]
+    assert "Cases 1 and 3 are the same condition and ran once" in text
+    alone = engine.simulate(_tiny().replace(**TABLE2["case3_t1.5cm_L300cm"]), duration_s=4.0).summary
     t = st.table.set_index("case")
-    assert t.loc["case1_t1.5cm_L300cm", "peak_Nm"] == t.loc["case3_t1.5cm_L300cm", "peak_Nm"]
+    for case in ("case1_t1.5cm_L300cm", "case3_t1.5cm_L300cm"):
+        assert t.loc[case, "peak_Nm"] == alone["max_torque_Nm"]
+        assert t.loc[case, "mean_Nm"] == alone["mean_torque_Nm"]
+        assert t.loc[case, "t_peak_s"] == alone["t_at_max_s"]
+    assert t.loc["case2_t2.0cm_L300cm", "mean_Nm"] != alone["mean_torque_Nm"]
 
 
 def test_convergence_study_compares_gradings(tmp_path):
+    """Each case's change is against the next coarser case of its own grading: (1 + change of the
+    finer) x (1 + the coarser's deviation from the finest) = 1 for every measure (two columns
+    computed apart), the change equals the ratio of the two runs' own summaries (the results, not
+    the table), the coarsest case has nothing to change from, and the report quotes the largest
+    change of the last refinement."""
+    import re
+
     base = _tiny()
     st = studies.convergence(tmp_path, base, rows=(30, 40), timesteps=("auto",), gradings=("uniform", "roll"),
                              jobs=2, duration_s=2.0)
     t = st.table.set_index("case")
     assert len(t) == 4 and set(t["grading"]) == {"uniform", "roll"}
-    # uniform rows are the quilt length over the count (hand); graded rows are shorter at the
-    # shaft than at the ridge, and not longer than the uniform ones everywhere
-    length_cm = base.quilt.length_m * 100
+    # uniform rows: 300 cm / 40 = 7.5 cm each (hand); graded rows are shorter at the shaft than at
+    # the ridge, so the shortest is below and the longest above the uniform 7.5 cm
     uni = t.loc["uniform_rows040_dtauto"]
-    assert uni["fragment_min_cm"] == pytest.approx(length_cm / 40) == pytest.approx(uni["fragment_max_cm"])
+    assert uni["fragment_min_cm"] == pytest.approx(7.5) and uni["fragment_max_cm"] == pytest.approx(7.5)
     roll = t.loc["roll_rows040_dtauto"]
-    assert roll["fragment_min_cm"] < length_cm / 40 < roll["fragment_max_cm"]
-    # the coarsest case of each grading has nothing coarser to change from
-    assert np.isnan(t.loc["roll_rows030_dtauto", "mean_Nm_change"])
+    assert roll["fragment_min_cm"] < 7.5 < roll["fragment_max_cm"]
+    worst = {}
+    for g in ("uniform", "roll"):
+        coarse, fine = t.loc[f"{g}_rows030_dtauto"], t.loc[f"{g}_rows040_dtauto"]
+        assert (coarse["rows"], fine["rows"]) == (30, 40)
+        for col in ("peak_Nm", "peak_1s_Nm", "smoothed_peak_Nm", "mean_Nm"):
+            assert np.isnan(coarse[f"{col}_change"])
+            assert (1 + fine[f"{col}_change"]) * (1 + coarse[f"{col}_vs_finest"]) == pytest.approx(1.0, rel=1e-12)
+        s_c = st.results[f"{g}_rows030_dtauto"].summary
+        s_f = st.results[f"{g}_rows040_dtauto"].summary
+        assert fine["mean_Nm_change"] == pytest.approx(s_f["mean_torque_Nm"] / s_c["mean_torque_Nm"] - 1, rel=1e-12)
+        assert fine["peak_Nm_change"] == pytest.approx(s_f["max_torque_Nm"] / s_c["max_torque_Nm"] - 1, rel=1e-12)
+        worst[g] = max(abs(fine[f"{c}_change"]) for c in ("peak_Nm", "peak_1s_Nm", "mean_Nm"))
     text = st.report_path.read_text()
-    assert "uniform rows: the last refinement" in text and "roll rows: the last refinement" in text
+    for g, w in worst.items():
+        quoted = re.search(rf"{g} rows: the last refinement changed peak, 1 s peak and mean by at most ([0-9.]+)%", text)
+        assert quoted and float(quoted.group(1)) == pytest.approx(100 * w, abs=0.051), g
     assert (tmp_path / "convergence.png").exists()
 
 
