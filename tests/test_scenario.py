@@ -46,8 +46,8 @@ def test_resolved_scenario_roundtrips(tmp_path, default_scenario):
 @pytest.mark.parametrize("overlay, field, text", [
     ({"quilt": {"colour": "red"}}, "quilt.colour", "unknown key"),
     ({"roof": {}}, "roof", "unknown section"),
-    ({"quilt": {"thickness_m": -0.01}}, "quilt.thickness_m", "(0, 0.5]"),
-    ({"quilt": {"thickness_m": 0.0}}, "quilt.thickness_m", "(0, 0.5]"),
+    ({"quilt": {"thickness_m": -0.01}}, "quilt.thickness_m", "[0.005, 0.5]"),
+    ({"quilt": {"thickness_m": 0.0}}, "quilt.thickness_m", "[0.005, 0.5]"),
     ({"quilt": {"thickness_m": math.nan}}, "quilt.thickness_m", "must be in"),
     ({"shaft": {"mass_kg": "heavy"}}, "shaft.mass_kg", "must be a number"),
     ({"quilt": {"rows": 3.5}}, "quilt.rows", "integer"),
@@ -150,3 +150,30 @@ def test_run_out_naming_a_file_is_a_one_line_error(tmp_path, capsys):
     assert cli.main(["run", "--out", str(f), "--duration", "0.1", "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("quiltroll: error: --out: must be a folder")
+
+
+def test_plausibility_bounds_refuse_absurd_but_legal_values(tmp_path, capsys):
+    """Issue 12: a 1 um quilt ran (and diverged); a grid of a million fragments would exhaust memory."""
+    from quiltroll import cli
+
+    p = tmp_path / "thin.toml"
+    p.write_text("[quilt]\nthickness_m = 1e-6\n")
+    assert cli.main(["run", str(p), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "quiltroll: error: quilt.thickness_m: must be in [0.005, 0.5]; got 1e-06"
+    with pytest.raises(ScenarioError, match=r"quilt.rows: rows x columns must be at most 4000 fragments; got 200 x 30"):
+        presets.default().replace(quilt={"rows": 200, "columns": 30})
+
+
+def test_report_rounds_to_the_digits_a_value_carries():
+    """A person reads 30.5 N m at 87.4 s, not 30.48616610629251 at 87.41999999997766 (issue 12)."""
+    from quiltroll.report import run_summary_rows
+
+    s = {"max_torque_Nm": 30.48616610629251, "t_at_max_s": 87.41999999997766, "slope_at_max_deg": 12.4449,
+         "mean_torque_Nm": 14.2831, "max_theory_torque_Nm": 21.0311, "mean_abs_dev_from_theory_Nm": 4.1234,
+         "max_abs_dev_from_theory_Nm": 11.96, "final_rolled_length_m": 2.9012, "sim_s": 93.1, "wall_s": 78.53,
+         "dt_s": 0.0011679266, "stop_reason": "wound"}
+    rows = {r["quantity"]: r["value"] for r in run_summary_rows(s)}
+    assert rows["peak drive torque"] == "30.5 N m at t = 87.4 s, roof slope 12.4 deg"
+    assert rows["simulated"] == "93.1 s in 79 s wall, time step 1.168 ms"
+    assert rows["stop"].startswith("the quilt was wound up")

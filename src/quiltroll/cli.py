@@ -7,14 +7,13 @@ A run that diverges keeps and writes its partial results and exits with code 1.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import sys
 from pathlib import Path
 
 from quiltroll import atomic
-from quiltroll.errors import ScenarioError
+from quiltroll.errors import ScenarioError, one_line
 
 
 def _positive(text: str) -> float:
@@ -67,8 +66,16 @@ def _grading_list(text: str) -> tuple[str, ...]:
     return values
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with the one-line error of every other bad input (no usage block), exit code 2."""
+
+    def error(self, message: str):
+        message = message[len("argument "):] if message.startswith("argument ") else message
+        self.exit(2, f"quiltroll: error: {one_line(message)} (see {self.prog} --help)\n")
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="quiltroll", description=__doc__.splitlines()[0])
+    p = _Parser(prog="quiltroll", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="simulate a roll-up and write timeseries, summary, scenario, plot")
     run.add_argument("scenario", nargs="?", help="scenario TOML (overlays the built-in paper default)")
@@ -165,10 +172,9 @@ def _calibration(text: str) -> tuple[float, float, float]:
 
 
 def _cmd_validate(args) -> int:
-    import numpy as np
     import pandas as pd
 
-    from quiltroll import engine, plots, report, scenario, theory, validation
+    from quiltroll import engine, scenario, validation
 
     measured = validation.read_measured(args.measured)
     if args.calibrate:
@@ -187,39 +193,7 @@ def _cmd_validate(args) -> int:
         res = engine.simulate(sc)
         sim = res.to_pandas()
     v = validation.validate(measured, constants, sim, sc, max_shift_s=args.max_shift)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    common = sim["t_s"].between(v.t_s[0], v.t_s[-1]).to_numpy()
-    fitted = theory.drive_torque_Nm(np.maximum(sim["rolled_length_m"].to_numpy()[common], 0.0),
-                                    np.radians(sim["slope_deg"].to_numpy()[common]), k=v.fitted_k,
-                                    **theory.scenario_parameters(sc))
-    plots.save(plots.validation_figure(v, fitted, title=f"validation: {Path(args.measured).name}"),
-               out / "validation.png")
-    table = pd.DataFrame({"t_s": v.t_s, "simulated_Nm": v.simulated_Nm, "measured_mean_Nm": v.mean_Nm,
-                          "measured_std_Nm": v.std_Nm, "theory_fitted_k_Nm": fitted,
-                          **{f"test_{k}_Nm": val for k, val in v.tests_Nm.items()}})
-    with atomic.replacing(out / "aligned.csv") as tmp:
-        table.to_csv(tmp, index=False, float_format="%.6g")
-    summary = {"measured": args.measured, "motor_constant_Nm_A": constants.k_Nm_A,
-               "no_load_current_A": constants.i0_A, "fitted_k": v.fitted_k, "mean": v.mean_metrics,
-               "tests": v.per_test}
-    atomic.write_text(out / "validation.json", json.dumps(summary, indent=2) + "\n")
-    atomic.write_text(out / "scenario.toml", sc.dumps())
-    cols = [("test", "test", ""), ("shift_s", "time shift [s]", ".2f"), ("max_abs_err_Nm", "max abs err [N m]", ".2f"),
-            ("mean_abs_err_Nm", "mean abs err [N m]", ".2f"), ("rms_Nm", "RMS [N m]", ".2f"),
-            ("bias_Nm", "bias [N m]", "+.2f"), ("gain", "gain", ".3f"), ("offset_Nm", "offset [N m]", "+.2f"),
-            ("within_2Nm", "within 2 N m", ".1%"), ("criterion_2Nm", "all within 2 N m", "")]
-    rows = [{"test": k, **m} for k, m in v.per_test.items()] + [{"test": "mean", **v.mean_metrics}]
-    report.write(out / "report.md", f"Validation: {Path(args.measured).name}", [
-        ("Summary", f"Measured file `{args.measured}`, {len(v.per_test)} test(s), motors "
-                    f"{', '.join(measured.motors)}; torque per motor T = K (I - I0) with K = {constants.k_Nm_A:.4g} "
-                    f"N m/A, I0 = {constants.i0_A:.4g} A ({'calibrated' if args.calibrate else 'given'}). "
-                    f"Compared over {v.t_s[0]:.1f}-{v.t_s[-1]:.1f} s of the simulation clock. Fitted "
-                    f"rolling-resistance ratio of Eq. 13: k = {v.fitted_k:.4f}.\n\n" + report.md_table(rows, cols)),
-        ("Figure", "![validation](validation.png)"),
-        ("Scenario", report.scenario_block("simulated", sc.dumps())),
-        ("Software", report.versions()),
-    ])
+    out = validation.write_outputs(args.out, v, measured, constants, sim, sc, calibrated=bool(args.calibrate))
     m = v.mean_metrics
     print(f"mean of {len(v.per_test)} test(s) vs simulation: max |err| {m['max_abs_err_Nm']:.2f} N m, "
           f"mean |err| {m['mean_abs_err_Nm']:.2f}, RMS {m['rms_Nm']:.2f}, within 2 N m {m['within_2Nm']:.1%}; "
@@ -229,37 +203,6 @@ def _cmd_validate(args) -> int:
 
 STATE_INTERVAL_S = 0.2
 """Saved states of a run (states.npz) for replay and rendering, about every 0.2 s."""
-
-
-def _run_report(out: Path, sc, res, console) -> None:
-    """report.md of a run: summary, torque plot, side view and (if OpenGL works) snapshots."""
-    import numpy as np
-
-    from quiltroll import plots, render, report
-
-    s = res.summary
-    rows = [{"quantity": k, "value": s[k]} for k in (
-        "max_torque_Nm", "t_at_max_s", "slope_at_max_deg", "max_theory_torque_Nm", "mean_abs_dev_from_theory_Nm",
-        "sim_s", "wall_s", "dt_s", "stable", "stop_reason") if s.get(k) is not None]
-    pics = ""
-    if len(res.channels["t_s"]) and res.states:
-        rep = render.Replay.from_result(sc, res)
-        times = tuple(np.linspace(rep.t_s[0], rep.t_s[-1], 3))
-        plots.save(render.side_view_figure(rep, times), out / "sideview.png")
-        pics = "![side view](sideview.png)\n\n"
-        try:
-            snaps = render.snapshots(rep, times, out / "snapshots", width=480, height=360)
-            pics += " ".join(f"![{f.stem}](snapshots/{f.name})" for f in snaps)
-        except Exception as exc:  # no OpenGL here: the side view stands in
-            console.print(f"[yellow]warning:[/] no snapshots ({type(exc).__name__}: {exc}); side view only")
-            pics += f"(no rendered snapshots: {type(exc).__name__})"
-    report.write(out / "report.md", "quiltroll run", [
-        ("Summary", report.md_table(rows, [("quantity", "quantity", ""), ("value", "value", "")])),
-        ("Drive torque", "![torque](torque.png)" + ("\n\n![Fig. 7](fig7.png)" if sc.machine.layout == "double" else "")),
-        ("Roll-up", pics or "no states"),
-        ("Scenario", report.scenario_block("resolved", res.scenario_toml)),
-        ("Software", report.versions()),
-    ])
 
 
 def _cmd_theory(args) -> int:
@@ -292,7 +235,7 @@ def _run(args, stop) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-    from quiltroll import engine, plots, scenario, theory
+    from quiltroll import engine, plots, report, scenario, theory
     from quiltroll.run import checkpoint
 
     console = Console(stderr=True)
@@ -336,7 +279,8 @@ def _run(args, stop) -> int:
     if sc.machine.layout == "double" and len(res.channels["t_s"]):
         plots.save(plots.fig7_figure(res.channels, title="double-side machine: ends, motors, deviation"),
                    out / "fig7.png")
-    _run_report(out, sc, res, console)
+    for w in report.run_report(out, sc, res):
+        console.print(f"[yellow]warning:[/] {w}")
     res.save_summary(out)
     s = res.summary
     for w in s["warnings"][len(built.warnings):]:  # found during the run (e.g. shaft safety factor)
@@ -386,6 +330,9 @@ def _study(args, stop) -> int:
         res = studies.table2(out, base.replace(quilt={"grid": args.grid}), jobs=args.jobs, duration_s=args.duration,
                              scheduler=args.scheduler, should_stop=stop)
         for f in res.findings:
+            if f["holds"] == "no data":
+                print(f"{f['study']:9s} {f['measure']:15s} {f['claim']}: no data (the runs did not pass their start-up)")
+                continue
             print(f"{f['study']:9s} {f['measure']:15s} {f['claim']}: {'holds' if f['holds'] else 'does NOT hold'} "
                   f"({f['value_Nm']:.2f} vs {f['other_Nm']:.2f} N m)")
     else:

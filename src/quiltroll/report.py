@@ -24,18 +24,11 @@ def md_table(rows: Sequence[dict], columns: Sequence[tuple[str, str, str]]) -> s
 
 
 def versions() -> str:
-    """Software versions as a Markdown bullet list."""
-    import matplotlib
-    import mujoco
-    import numpy
-    import pandas
-    import scipy
+    """Software versions (quiltroll, Python, every declared dependency) and the machine, as a
+    Markdown bullet list."""
+    from quiltroll.provenance import versions as installed
 
-    from quiltroll import __version__
-
-    items = {"quiltroll": __version__, "python": platform.python_version(), "mujoco": mujoco.__version__,
-             "numpy": numpy.__version__, "scipy": scipy.__version__, "pandas": pandas.__version__,
-             "matplotlib": matplotlib.__version__, "machine": f"{platform.machine()}, {platform.system()}"}
+    items = installed() | {"machine": f"{platform.machine()}, {platform.system()}"}
     return "\n".join(f"- {k}: {v}" for k, v in items.items())
 
 
@@ -50,3 +43,82 @@ def write(path: str | Path, title: str, sections: Sequence[tuple[str, str]]) -> 
     for heading, text in sections:
         parts.append(f"## {heading}\n\n{text.rstrip()}\n")
     return atomic.write_text(path, "\n".join(parts))
+
+
+def stop_words(reason: str) -> str:
+    """A run's stop reason as a sentence for a person."""
+    if reason == "wound":
+        return "the quilt was wound up (all but numerics.stop_margin_m of it)"
+    if reason == "released":
+        return "the quilt was wound up and released again"
+    if reason == "duration":
+        return "the run reached its set duration"
+    if reason == "interrupted":
+        return "the run was interrupted (SIGINT or SIGTERM); everything up to then is kept"
+    if reason.startswith("diverged"):
+        return f"the run diverged ({reason.partition(': ')[2]}); everything up to then is kept"
+    return reason
+
+
+def _num(value: float | None, digits: int, unit: str = "") -> str:
+    if value is None:
+        return "-"
+    return f"{value:.{digits}f}" + (f" {unit}" if unit else "")
+
+
+def run_summary_rows(s: dict) -> list[dict]:
+    """The summary of a run as (quantity, value) rows, each rounded to the digits it carries
+    (torques to 0.1 N m on the 1:5 model's 10-30 N m, times to the 0.1 s of the records)."""
+    rows = []
+    if s.get("max_torque_Nm") is not None:
+        rows += [
+            {"quantity": "peak drive torque", "value": f"{_num(s['max_torque_Nm'], 1, 'N m')} at t = "
+                                                        f"{_num(s['t_at_max_s'], 1, 's')}, roof slope "
+                                                        f"{_num(s['slope_at_max_deg'], 1, 'deg')}"},
+            {"quantity": "mean drive torque", "value": _num(s["mean_torque_Nm"], 1, "N m")},
+            {"quantity": "theory peak (Eq. 13)", "value": _num(s["max_theory_torque_Nm"], 1, "N m")},
+            {"quantity": "mean / max abs(simulation - theory)",
+             "value": f"{_num(s['mean_abs_dev_from_theory_Nm'], 1)} / {_num(s['max_abs_dev_from_theory_Nm'], 1, 'N m')}"},
+        ]
+    if s.get("min_safety_factor") is not None:
+        rows += [{"quantity": "largest deviation of the two ends",
+                  "value": f"{_num(s['max_deviation_deg'], 2, 'deg')} at t = {_num(s['t_at_max_deviation_s'], 1, 's')}"},
+                 {"quantity": "least shaft safety factor (von Mises)", "value": _num(s["min_safety_factor"], 1)}]
+    rows += [
+        {"quantity": "rolled length at the end", "value": _num(s.get("final_rolled_length_m"), 2, "m")},
+        {"quantity": "simulated", "value": f"{_num(s['sim_s'], 1, 's')} in {_num(s['wall_s'], 0, 's')} wall, "
+                                           f"time step {_num(s['dt_s'] * 1e3, 3, 'ms')}"},
+        {"quantity": "stop", "value": stop_words(s["stop_reason"])},
+    ]
+    return rows
+
+
+def run_report(out: Path, sc, res) -> list[str]:
+    """``report.md`` of a run: summary, torque plot, side view and (if OpenGL works) snapshots;
+    returns the warnings it met (no snapshots where there is no OpenGL)."""
+    import numpy as np
+
+    from quiltroll import plots, render
+
+    warnings = []
+    pics = ""
+    if len(res.channels["t_s"]) and res.states:
+        rep = render.Replay.from_result(sc, res)
+        times = tuple(np.linspace(rep.t_s[0], rep.t_s[-1], 3))
+        plots.save(render.side_view_figure(rep, times), out / "sideview.png")
+        pics = "![side view](sideview.png)\n\n"
+        try:
+            snaps = render.snapshots(rep, times, out / "snapshots", width=480, height=360)
+            pics += " ".join(f"![{f.stem}](snapshots/{f.name})" for f in snaps)
+        except Exception as exc:  # noqa: BLE001 -- no OpenGL here: the side view stands in, and we say so
+            warnings.append(f"no snapshots ({type(exc).__name__}: {exc}); side view only")
+            pics += f"(no rendered snapshots: {type(exc).__name__})"
+    double = sc.machine.layout == "double"
+    write(out / "report.md", "quiltroll run", [
+        ("Summary", md_table(run_summary_rows(res.summary), [("quantity", "quantity", ""), ("value", "value", "")])),
+        ("Drive torque", "![torque](torque.png)" + ("\n\n![Fig. 7](fig7.png)" if double else "")),
+        ("Roll-up", pics or "no states"),
+        ("Scenario", scenario_block("resolved", res.scenario_toml)),
+        ("Software", versions()),
+    ])
+    return warnings

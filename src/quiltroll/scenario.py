@@ -30,6 +30,17 @@ rows down to 0.5 cm sank 15 mm into the roll by 28 s; 200 uniform rows of 1.5 cm
 rows are held at it near the shaft."""
 
 
+MIN_THICKNESS_M = 0.005
+"""Thinnest quilt [m] (a plausibility bound). Greenhouse quilts are at least 10 mm thick (quilted;
+bonded 12 mm: DB11/T 820-2011, docs/assumptions.md); on the 1:5 model (one column, 35 rows) 4-5 mm
+quilts ran, 3 mm and thinner (down to 1 um) drove contacts 10-17 mm deep within 3.6-17 s."""
+
+MAX_FRAGMENTS = 4000
+"""Most fragments of a grid (rows x built columns; a plausibility bound): the time-step analysis
+holds two dense (6 bushings, dofs) matrices, about 1.5 GB at 4000 fragments. The paper's grid has
+350, the full-scale 3D example 830."""
+
+
 def _f(lo=None, hi=None, *, lo_open=True, hi_open=False, unit="", auto=False):
     """Metadata of a float field: allowed range ``(lo, hi]`` by default; ``auto`` also allows "auto"."""
     return field(metadata={"kind": "float", "lo": lo, "hi": hi, "lo_open": lo_open, "hi_open": hi_open,
@@ -95,7 +106,7 @@ class Quilt:
 
     width_m: float = _f(0, 500)
     length_m: float = _f(0, 100)
-    thickness_m: float = _f(0, 0.5)
+    thickness_m: float = _f(MIN_THICKNESS_M, 0.5, lo_open=False)
     density_kg_m3: float = _f(0, 2000)
     youngs_modulus_Pa: float = _f(0, 1e12)
     poisson_ratio: float = _f(-1, 0.5, lo_open=True, hi_open=True)
@@ -446,6 +457,9 @@ def _check_consistency(sc: Scenario) -> None:
         where = "quilt.row_angle_deg" if q.rows == AUTO else "quilt.rows"
         raise ScenarioError(where, f"must give at most {most} rows, so that every fragment is at least as long "
                                    f"as the quilt is thick; got {sc.n_rows} rows")
+    if sc.n_rows * q.n_columns > MAX_FRAGMENTS:
+        raise ScenarioError("quilt.rows", f"rows x columns must be at most {MAX_FRAGMENTS} fragments; got "
+                                          f"{sc.n_rows} x {q.n_columns} = {sc.n_rows * q.n_columns}")
     if sc.shaft.inner_diameter_m >= sc.shaft.diameter_m:
         raise ScenarioError("shaft.inner_diameter_m", f"must be in [0, {sc.shaft.diameter_m}) (shaft.diameter_m)")
     if q.grid == "reduced":

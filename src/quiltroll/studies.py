@@ -6,6 +6,8 @@ Each study writes every case's full outputs (``CASE/timeseries.csv``, ``summary.
 
 from __future__ import annotations
 
+import math
+
 import multiprocessing
 import signal
 import time
@@ -266,8 +268,11 @@ def _table2_findings(table: pd.DataFrame, incomplete: set[str] = frozenset()) ->
         for col, label in (("peak_Nm", "simulated peak"), ("smoothed_peak_Nm", "smoothed peak"),
                            ("theory_peak_Nm", "theory peak")):
             a, b = t.loc[greater, col], t.loc[smaller, col]
+            known = all(v is not None and math.isfinite(v) for v in (a, b))
+            # no figure (a run too short to pass its start-up ramp): the claim is not judged
             out.append({"study": study, "claim": f"{what} quilt gives the greater maximum load", "measure": label,
-                        "greater_case": greater, "value_Nm": a, "other_Nm": b, "holds": bool(a > b)})
+                        "greater_case": greater, "value_Nm": a if known else None, "other_Nm": b if known else None,
+                        "holds": bool(a > b) if known else "no data"})
     return out
 
 

@@ -14,6 +14,7 @@ Current -> torque per motor: the paper's ``T = C_T Phi I cos(phi)`` with ``K = C
 from __future__ import annotations
 
 import io
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -242,3 +243,45 @@ def validate(measured: Measured, constants: MotorConstants, sim: pd.DataFrame, s
     return Validation(t_s=tc, simulated_Nm=tq_sim[common], tests_Nm=aligned, mean_Nm=mean, std_Nm=std,
                       shifts_s=shifts, per_test=per_test, mean_metrics=metrics(mean, tq_sim[common]),
                       fitted_k=k, constants=constants)
+
+
+def write_outputs(out_dir, v, measured: Measured, constants: MotorConstants, sim: pd.DataFrame, sc,
+                  calibrated: bool) -> Path:
+    """Write a validation's ``validation.png``, ``aligned.csv``, ``validation.json``,
+    ``scenario.toml`` and ``report.md`` into ``out_dir`` (each atomically); returns the folder."""
+    from quiltroll import atomic, plots, report
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    common = sim["t_s"].between(v.t_s[0], v.t_s[-1]).to_numpy()
+    fitted = theory.drive_torque_Nm(np.maximum(sim["rolled_length_m"].to_numpy()[common], 0.0),
+                                    np.radians(sim["slope_deg"].to_numpy()[common]), k=v.fitted_k,
+                                    **theory.scenario_parameters(sc))
+    plots.save(plots.validation_figure(v, fitted, title=f"validation: {Path(measured.source).name}"),
+               out / "validation.png")
+    table = pd.DataFrame({"t_s": v.t_s, "simulated_Nm": v.simulated_Nm, "measured_mean_Nm": v.mean_Nm,
+                          "measured_std_Nm": v.std_Nm, "theory_fitted_k_Nm": fitted,
+                          **{f"test_{k}_Nm": val for k, val in v.tests_Nm.items()}})
+    with atomic.replacing(out / "aligned.csv") as tmp:
+        table.to_csv(tmp, index=False, float_format="%.6g")
+    summary = {"measured": measured.source, "motor_constant_Nm_A": constants.k_Nm_A,
+               "no_load_current_A": constants.i0_A, "fitted_k": v.fitted_k, "mean": v.mean_metrics,
+               "tests": v.per_test}
+    atomic.write_text(out / "validation.json", json.dumps(summary, indent=2) + "\n")
+    atomic.write_text(out / "scenario.toml", sc.dumps())
+    cols = [("test", "test", ""), ("shift_s", "time shift [s]", ".2f"), ("max_abs_err_Nm", "max abs err [N m]", ".2f"),
+            ("mean_abs_err_Nm", "mean abs err [N m]", ".2f"), ("rms_Nm", "RMS [N m]", ".2f"),
+            ("bias_Nm", "bias [N m]", "+.2f"), ("gain", "gain", ".3f"), ("offset_Nm", "offset [N m]", "+.2f"),
+            ("within_2Nm", "within 2 N m", ".1%"), ("criterion_2Nm", "all within 2 N m", "")]
+    rows = [{"test": k, **m} for k, m in v.per_test.items()] + [{"test": "mean", **v.mean_metrics}]
+    report.write(out / "report.md", f"Validation: {Path(measured.source).name}", [
+        ("Summary", f"Measured file `{measured.source}`, {len(v.per_test)} test(s), motors "
+                    f"{', '.join(measured.motors)}; torque per motor T = K (I - I0) with K = {constants.k_Nm_A:.4g} "
+                    f"N m/A, I0 = {constants.i0_A:.4g} A ({'calibrated' if calibrated else 'given'}). "
+                    f"Compared over {v.t_s[0]:.1f}-{v.t_s[-1]:.1f} s of the simulation clock. Fitted "
+                    f"rolling-resistance ratio of Eq. 13: k = {v.fitted_k:.4f}.\n\n" + report.md_table(rows, cols)),
+        ("Figure", "![validation](validation.png)"),
+        ("Scenario", report.scenario_block("simulated", sc.dumps())),
+        ("Software", report.versions()),
+    ])
+    return out
