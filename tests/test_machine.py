@@ -28,18 +28,46 @@ def test_tube_section_and_stress_textbook():
     assert 7850 * t.area_m2 * 3.0 == pytest.approx(16.08, rel=0.02)
 
 
-def test_gear_motor_characteristic_and_current():
+@pytest.mark.parametrize("speed, torque", [
+    (0.95, 204.6278),   # rated slip: the rated torque eta P / omega = 0.5 x 120 / 0.2932153 = 204.6278 N m
+    (1.0, 0.0),         # at the commanded speed: no torque
+    (0.975, 102.3139),  # half the rated slip: half the rated torque (linear slip)
+    (0.0, 511.5695),    # stalled: kv omega = 4092.6 N m, held at breakdown 2.5 x 204.6278 = 511.5695 N m
+    (2.0, -511.5695),   # overrun by the load: braking, held at -breakdown
+])
+def test_gear_motor_torque_as_the_simulation_applies_it(speed, torque):
+    """The simulation does not call GearMotor.torque_Nm: each motor is MuJoCo's velocity actuator
+    on the shaft-motor revolute (gain kv = T_r / (s_r omega), force range +-breakdown). Its force,
+    computed by MuJoCo for a commanded 16.8 deg/s = 0.2932153 rad/s and the housing turning at
+    ``speed`` x that relative to the shaft, against the motor's characteristic by hand."""
+    b = build(_double())
+    m = b.model
+    d = mujoco.MjData(m)
     w = math.radians(16.8)
-    mot = machine.GearMotor.from_rating(120.0, 0.5, w, 0.05, 2.5)
-    # rated output torque = eta P / omega = 0.5 * 120 / 0.29322 = 204.6 N m
-    assert mot.rated_torque_Nm == pytest.approx(0.5 * 120 / w)
-    # at rated slip the torque is the rated torque; at synchronous speed zero; clipped at breakdown
-    assert mot.torque_Nm(w, 0.95 * w) == pytest.approx(mot.rated_torque_Nm)
-    assert mot.torque_Nm(w, w) == 0.0
-    assert mot.torque_Nm(w, 0.0) == pytest.approx(2.5 * mot.rated_torque_Nm)
+    for side in ("left", "right"):
+        act, sign = b.drives[side]
+        dof = m.jnt_dofadr[m.joint(f"motor_{side}").id]
+        d.qvel[:] = 0.0
+        d.qvel[dof] = speed * w
+        d.ctrl[act] = w
+        mujoco.mj_forward(m, d)
+        assert sign * d.actuator_force[act] == pytest.approx(torque, abs=1e-3)
+
+
+def test_current_channel_is_what_validation_converts_back(equal_motors):
+    """The double layout's current channels (engine: I = I0 + |T| / K) and validation's torque from
+    a current (T = K (I - I0)) invert each other, with the scenario's K = 20 N m/A, I0 = 0.25 A;
+    by hand, 7.5 N m draws 0.25 + 7.5 / 20 = 0.625 A."""
     from quiltroll.validation import MotorConstants
 
-    assert MotorConstants(20.0, 0.25).torque_Nm(0.25 + 7.5 / 20) == pytest.approx(7.5)
+    sc = _double()
+    motor = MotorConstants(sc.motor.torque_constant_Nm_A, sc.motor.no_load_current_A)
+    assert motor.torque_Nm(0.625) == pytest.approx(7.5)
+    ch = equal_motors.channels
+    for side in ("left", "right"):
+        assert np.all(ch[f"current_{side}_A"] >= 0.25)
+        np.testing.assert_allclose(motor.torque_Nm(ch[f"current_{side}_A"]), np.abs(ch[f"torque_{side}_Nm"]),
+                                   rtol=1e-12, atol=1e-12)
 
 
 def test_sync_controller_sign_limit_and_antiwindup():
@@ -99,10 +127,20 @@ LIGHT_FRAMES = {"mass_kg": 0.5, "wheel_mass_kg": 0.05}
 contact problem ill-conditioned: 0.01 kg diverged at 0.2 s, 0.1 kg at 0.7 s)."""
 
 
+def _frame_masses_in_the_model(sc):
+    """(hung, towed) [kg] as MuJoCo has them: both housings' own mass (they hang on the shaft ends),
+    and both frames' subtree mass (frame and wheels, which ride on the rails)."""
+    m = build(sc).model
+    hung = sum(m.body_mass[m.body(f"housing_{s}").id] for s in ("left", "right"))
+    towed = sum(m.body_subtreemass[m.body(f"frame_{s}").id] for s in ("left", "right"))
+    return float(hung), float(towed)
+
+
 def _towing_Nm(sc, ch, on):
-    """Hand value of the frames' towing torque: m_t g sin(alpha) r_c, r_c the roll's contact radius
-    (axis to roof: the lever radius plus half a thickness)."""
-    _, towed = frame_masses_kg(sc.frame)
+    """Hand value of the frames' towing torque: m_t g sin(alpha) r_c, m_t the frames' mass in the
+    MuJoCo model, r_c the roll's contact radius (axis to roof: the lever radius plus half a
+    thickness)."""
+    _, towed = _frame_masses_in_the_model(sc)
     a = np.radians(ch["slope_deg"][on])
     return np.mean(towed * theory.G_M_S2 * np.sin(a) * (ch["roll_radius_m"][on] + 0.5 * sc.quilt.thickness_m))
 
@@ -132,8 +170,13 @@ def test_frames_ride_their_rails_and_are_towed(equal_motors, light_frames):
     # (measured 3.361 vs 3.362 N m by hand)
     ch = equal_motors.channels
     on = ch["t_s"] > 2.0
-    _, towed = frame_masses_kg(_double().frame)
-    assert towed == pytest.approx(2 * (0.95 * 4.0 + 4 * 0.1))
+    # the masses the theory uses (frame_masses_kg) are those the model has (MuJoCo sums its geoms):
+    # by hand, 5 % of each 4 kg frame hangs on the shaft, 2 x 0.2 = 0.4 kg, and the rest with four
+    # 0.1 kg wheels is towed, 2 x (3.8 + 0.4) = 8.4 kg; light frames: 0.05 kg and 2 x (0.475 + 0.2) = 1.35 kg
+    for sc, hand in ((_double(), (0.4, 8.4)), (_double(frame=LIGHT_FRAMES), (0.05, 1.35))):
+        model = _frame_masses_in_the_model(sc)
+        assert model == pytest.approx(hand, rel=1e-12)
+        assert frame_masses_kg(sc.frame) == pytest.approx(model, rel=1e-12)
     expected = _towing_Nm(_double(), ch, on) - _towing_Nm(_double(frame=LIGHT_FRAMES), light_frames, on)
     extra = ch["torque_Nm"][on].mean() - light_frames["torque_Nm"][on].mean()
     assert extra == pytest.approx(expected, rel=0.05)
@@ -248,3 +291,82 @@ def test_shaft_has_a_tube_inertia(layout):
         inertia = m.body_inertia[m.body(name).id]
         assert sorted(inertia) == pytest.approx(sorted(tube), rel=1e-9)
         assert m.body_mass[m.body(name).id] == pytest.approx(sh.mass_kg / len(names), rel=1e-12)
+
+
+def _rail_offset_m(yz, profile, d):
+    """Signed distance [m] of a point (y, z) from a rail centre line drawn by hand: above the arc
+    roof the circle of radius R + d about the arc's centre, above the apron the line z = d, the two
+    meeting where the circle crosses z = d (see test_geometry's rail test); positive away from the
+    roof. In the wedge under that concave corner the corner itself is nearest. (The rail's straight
+    run past the ridge is not drawn: no frame goes there.)"""
+    cy, cz = profile.arc.center_yz
+    rr = profile.arc.radius_m + d
+    y_c = cy - math.sqrt(rr**2 - (d - cz) ** 2)
+    y, z = yz
+    out = []
+    # a roof point at slope a lies at angle pi/2 + a about the centre: the rail's arc runs from the
+    # ridge's angle to the corner's
+    angle = math.atan2(z - cz, y - cy)
+    if math.pi / 2 + profile.arc.ridge_slope_rad <= angle <= math.atan2(d - cz, y_c - cy):
+        out.append(math.hypot(y - cy, z - cz) - rr)
+    if -profile.apron_m <= y <= y_c:
+        out.append(z - d)
+    if not out:
+        out.append(math.copysign(math.hypot(y - y_c, z - d), z - d))
+    return min(out, key=abs)
+
+
+_STRADDLE = pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "bug in src/quiltroll/model/build.py (_add_double_machine): the frame is put rail_offset_m "
+    "along the roll's own surface normal, where the roof's offset would be; near the foot the rail "
+    "is the trimmed offset with a sharp 64 deg corner (0.093 m in front of the foot), and a frame "
+    "whose 12 cm wheelbase straddles it starts with one wheel station 3-9 cm off the rail (under "
+    "the apron's rail, or under the roof's) and stays there: a clamping frame cannot pass the corner"))
+_COARSE = pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "the double layout on a coarse grid (12-20 rows of a 2-2.5 m quilt) diverges within 0.1-0.5 s "
+    "at the automatic 2 ms step, with or without an apron, with 1 column (no bushings) as with 3: "
+    "laid fragments near the roll sink into the roof in a growing oscillation; stable at 1 ms or "
+    "with 2 shaft segments instead of 10 (the automatic step misses a limit of the compliant shaft "
+    "with heavy fragments); the single layout is stable"))
+
+
+@pytest.mark.parametrize("length_m, rows", [
+    pytest.param(2.4, 35, id="roll on the roof 0.19 m above the foot"),
+    pytest.param(2.5, 35, id="roll at the foot", marks=_STRADDLE),
+    pytest.param(2.65, 35, id="roll on the apron", marks=_STRADDLE),
+    pytest.param(2.4, 12, id="coarse grid", marks=_COARSE),
+])
+def test_double_layout_with_an_apron_keeps_the_frames_on_their_rails(length_m, rows):
+    """The double layout over an arc roof with a 0.5 m apron, 3 columns, 3 s of roll-up: at the
+    start and every 0.1 s, every wheel is where it clamps the rail (the rail drawn by hand, not
+    taken from the model): an upper wheel's centre t_r/2 + r_w = 25 mm above the rail's centre
+    line, a lower one as far plus the 0.1 mm clearance below, within 2 mm (the 12 cm wheelbase's
+    chord sags 0.12^2 / (8 x 2.92) = 0.62 mm on the curved rail, plus the soft wheel contacts: a
+    wheel off its rail is off by 25 mm or more); the frame's own origin within 2 mm of the rail's
+    centre line; no divergence."""
+    sc = presets.default().replace(machine={"layout": "double"}, greenhouse={"apron_m": 0.5},
+                                   quilt={"rows": rows, "columns": 3, "length_m": length_m})
+    fr = sc.frame
+    reach = 0.5 * fr.rail_thickness_m + fr.wheel_radius_m
+    b = build(sc)
+    m = b.model
+    d = mujoco.MjData(m)
+
+    def check(when):
+        for side in ("left", "right"):
+            for k in range(4):  # stations x (above, below): even k above the rail, odd below
+                want = reach if k % 2 == 0 else -(reach + fr.wheel_clearance_m)
+                got = _rail_offset_m(d.geom_xpos[m.geom(f"wheel_{side}_{k}").id, 1:], b.profile, fr.rail_offset_m)
+                assert got == pytest.approx(want, abs=2e-3), f"wheel_{side}_{k} at {when}"
+            frame = _rail_offset_m(d.xpos[m.body(f"frame_{side}").id, 1:], b.profile, fr.rail_offset_m)
+            assert abs(frame) < 2e-3, f"frame_{side} at {when}"
+
+    mujoco.mj_kinematics(m, d)
+    check("t = 0")
+    res = engine.simulate(sc, duration_s=3.0, keep_states=0.1, built=b)
+    assert res.summary["stable"] and res.summary["stop_reason"] == "duration", res.summary["stop_reason"]
+    assert len(res.states["qpos"]) >= 30
+    for t, qpos in zip(res.states["t_s"], res.states["qpos"]):
+        d.qpos[:] = qpos
+        mujoco.mj_kinematics(m, d)
+        check(f"t = {t:.1f} s")
