@@ -146,8 +146,8 @@ def _moving_pair(q_lin, q_rot, v_rel, w_rel):
     i with ``v_rel`` and ``w_rel`` (i's axes, the rates of those coordinates). The roots (ids 3, 4)
     have subtree COMs away from both bodies, so cvel's linear part is not a COM velocity.
 
-    Returns ``state(t)``: MuJoCo-style ``(xmat, xipos, cvel, subtree_com)`` at time ``t`` of the
-    motion (t = 0 is the pose above) and the bushing set."""
+    Returns ``at`` and the bushing set: ``at(t)`` is MuJoCo's ``(xmat, xipos, cvel, subtree_com)``
+    at time ``t`` of the motion (t = 0: the pose above), cvel by central differences of the poses."""
     p_i0 = np.array([0.4, -0.2, 1.1])
     r_i0 = Rotation.from_rotvec([0.3, -0.5, 0.8])
     w_i, v_i = np.array([0.7, -0.4, 1.3]), np.array([0.2, 0.5, -0.3])  # world axes
@@ -187,10 +187,11 @@ def _moving_pair(q_lin, q_rot, v_rel, w_rel):
 def test_asymmetric_load_balances_momentum_and_follows_eq1():
     """Both bodies in a general pose and motion, the bushing deformed and deforming in all six
     components at once (no load along one axis), anisotropic K and C. Momentum balance: the
-    forces on i and j cancel and their moments about any common point cancel. The force on j in
-    i's axes is Eq. 1, -K q - C dq/dt, with q and dq/dt taken from the poses by scipy's rotations
-    and central differences of the motion (a second method: no coordinate or velocity transform
-    of the code is reused)."""
+    forces on i and j cancel and their moments about any common point cancel. The coordinates are
+    the deformation the poses were built from (by scipy's rotations), and the force on j in i's
+    axes is Eq. 1, -K q - C dq/dt, with the rates the motion was built with: the velocities handed
+    to the code are central differences of the poses, at subtree COMs away from the bodies (no
+    coordinate or velocity transform of the code is reused)."""
     q_lin, q_rot = np.array([0.004, -0.012, 0.007]), np.array([0.05, -0.03, 0.08])
     v_rel, w_rel = np.array([0.02, 0.05, -0.03]), np.array([0.4, -0.2, 0.3])
     at, bs = _moving_pair(q_lin, q_rot, v_rel, w_rel)
@@ -203,11 +204,9 @@ def test_asymmetric_load_balances_momentum_and_follows_eq1():
         moment = ti + tj + np.cross(xipos[1] - point, fi) + np.cross(xipos[2] - point, fj)
         np.testing.assert_allclose(moment, 0.0, atol=1e-11 * scale)
     # the coordinates: j's COM offset from rest in i's axes, and the rotation vector of R_i^T R_j
+    np.testing.assert_allclose(bs.coordinates[0], np.concatenate([q_lin, q_rot]), atol=1e-12)
+    # the force on j in i's axes: -K q - C dq/dt
     r_i = Rotation.from_matrix(xmat[1].reshape(3, 3))
-    rel = r_i.inv() * Rotation.from_matrix(xmat[2].reshape(3, 3))
-    np.testing.assert_allclose(bs.coordinates[0, :3], r_i.inv().apply(xipos[2] - xipos[1]) - REST, atol=1e-12)
-    np.testing.assert_allclose(bs.coordinates[0, 3:], rel.as_rotvec(), atol=1e-12)
-    # the force on j in i's axes: -K q - C dq/dt (the translational rate by central differences)
     np.testing.assert_allclose(r_i.inv().apply(fj[0]), -K6[:3] * q_lin - C6[:3] * v_rel, rtol=1e-7)
 
 
