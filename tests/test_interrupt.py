@@ -56,3 +56,72 @@ def test_interrupted_study_keeps_its_cases_and_says_which_were_cut_short(tmp_pat
     # a case is handed out only to a free worker: the two waiting ones never started
     assert "not run: uniform_rows032_dtauto, uniform_rows033_dtauto" in report
     assert not (out / "uniform_rows032_dtauto").exists()
+
+
+def test_stopped_dask_sweep_keeps_finished_cases_and_stops_the_rest():
+    """On a local Dask cluster of one worker: a stop request after the first case finishes stops
+    the running one at its next record ("interrupted", kept) and starts none of the rest."""
+    distributed = pytest.importorskip("distributed")
+    from quiltroll import presets, studies
+
+    scs = {f"c{i}": presets.default().replace(quilt={"columns": 1, "length_m": 2.0 + 0.1 * i},
+                                              greenhouse={"apron_m": 1.0}) for i in range(4)}
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        with distributed.Client(cluster.scheduler_address) as client:
+            # stop once the first case is done and the second has run a while
+            t_first = []
+
+            def should_stop():
+                done = [k for k, v in client.who_has().items() if v]
+                if done and not t_first:
+                    t_first.append(time.monotonic())
+                return bool(t_first) and time.monotonic() - t_first[0] > 3.0
+
+            results = studies.run_many(scs, duration_s=30.0, scheduler=cluster.scheduler_address,
+                                       should_stop=should_stop)
+    stopped, not_run = studies.cut_short(scs, results)
+    assert results["c0"].summary["stop_reason"] == "duration"
+    assert stopped == ["c1"] and 0 < results["c1"].summary["sim_s"] < 30.0
+    assert not_run == ["c2", "c3"]
+
+
+def test_interrupted_checkpointed_run_resumes_where_it_stopped(tmp_path):
+    """SIGINT of a run with --checkpoint-every: it checkpoints where it stopped and says how to go
+    on; --resume goes on from there to the end (the records before the stop are kept as they were)."""
+    out = tmp_path / "run"
+    sc = tmp_path / "s.toml"
+    sc.write_text("[quilt]\ncolumns = 3\nlength_m = 2.0\n[greenhouse]\napron_m = 0.0\n")
+    proc = subprocess.Popen([sys.executable, "-m", "quiltroll", "run", str(sc), "--out", str(out),
+                             "--quiet", "--checkpoint-every", "5"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env={**os.environ, "MUJOCO_GL": "egl"})
+    time.sleep(6.0)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=240)
+    assert proc.returncode == 130, stderr
+    assert f"quiltroll run --resume {out}" in stderr
+    before = pd.read_csv(out / "timeseries.csv")
+    t_stop = json.loads((out / "summary.json").read_text())["sim_s"]
+    done = subprocess.run([sys.executable, "-m", "quiltroll", "run", "--resume", str(out), "--quiet"],
+                          capture_output=True, text=True, timeout=600, env={**os.environ, "MUJOCO_GL": "egl"})
+    assert done.returncode == 0, done.stderr
+    after = pd.read_csv(out / "timeseries.csv")
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["stop_reason"] == "wound" and summary["sim_s"] > t_stop
+    pd.testing.assert_frame_equal(after.iloc[: len(before)], before)
+
+
+def test_interrupted_render_of_a_scenario_renders_what_ran(tmp_path):
+    out = tmp_path / "render"
+    proc = subprocess.Popen([sys.executable, "-m", "quiltroll", "render", "examples/thick_quilt.toml", "--out",
+                             str(out), "--duration", "60"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env={**os.environ, "MUJOCO_GL": "egl"})
+    time.sleep(8.0)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(signal.SIGTERM)
+    stdout, stderr = proc.communicate(timeout=240)
+    assert proc.returncode == 143, stderr
+    assert "interrupted by SIGTERM" in stdout and "Traceback" not in stderr
+    assert json.loads((out / "summary.json").read_text())["stop_reason"] == "interrupted"
+    assert (out / "sideview.png").exists()

@@ -149,11 +149,16 @@ def _cmd_render(args) -> int:
         rep = render.Replay.from_dir(src)
         out = Path(args.out or src / "render")
     else:
+        from quiltroll.interrupt import StopRequest
+
         sc = scenario.load(src)
-        res = engine.simulate(sc, duration_s=args.duration, keep_states=STATE_INTERVAL_S)
-        rep = render.Replay.from_result(sc, res)
+        with StopRequest() as stop:  # a stopped run is rendered as far as it got, then exits 130 / 143
+            res = engine.simulate(sc, duration_s=args.duration, keep_states=STATE_INTERVAL_S, should_stop=stop)
         out = Path(args.out or "runs/render")
         res.save(out)
+        if not len(res.channels["t_s"]):
+            raise ScenarioError(str(src), f"the run stopped before its first record ({res.summary['stop_reason']})")
+        rep = render.Replay.from_result(sc, res)
     times = args.times or tuple(np.linspace(rep.t_s[0], rep.t_s[-1], 5))
     out.mkdir(parents=True, exist_ok=True)
     files = render.snapshots(rep, times, out)
@@ -161,6 +166,10 @@ def _cmd_render(args) -> int:
     if args.video:
         files.append(render.video(rep, out / "rollup.mp4", fps=args.fps))
     print(f"{len(files)} files ({', '.join(sorted({f.suffix for f in files}))}) and sideview.png -> {out}")
+    if not src.is_dir() and stop.requested is not None:
+        print(f"interrupted by {stop.requested.name} at t = {res.summary['sim_s']:.2f} s simulated; rendered up to "
+              f"then -> {out}")
+        return stop.exit_code
     return 0
 
 
@@ -189,8 +198,16 @@ def _cmd_validate(args) -> int:
         sim = pd.read_csv(run_dir / "timeseries.csv")
         sc = scenario.load(run_dir / "scenario.toml")
     else:
+        from quiltroll.interrupt import StopRequest
+
         sc = scenario.load(args.scenario)
-        res = engine.simulate(sc)
+        with StopRequest() as stop:
+            res = engine.simulate(sc, should_stop=stop)
+        if stop.requested is not None:  # keep the partial run, compare nothing
+            res.save(Path(args.out) / "simulation")
+            print(f"interrupted by {stop.requested.name} at t = {res.summary['sim_s']:.2f} s simulated; the run so "
+                  f"far -> {Path(args.out) / 'simulation'} (not compared)")
+            return stop.exit_code
         sim = res.to_pandas()
     v = validation.validate(measured, constants, sim, sc, max_shift_s=args.max_shift)
     out = validation.write_outputs(args.out, v, measured, constants, sim, sc, calibrated=bool(args.calibrate))
@@ -238,7 +255,7 @@ def _run(args, stop) -> int:
     from quiltroll import engine, plots, report, scenario, theory
     from quiltroll.run import checkpoint
 
-    console = Console(stderr=True)
+    console = Console(stderr=True, soft_wrap=True)  # one line per message, whatever the width
     if args.resume:
         if args.scenario or args.out:
             raise ScenarioError("--resume", "takes the scenario and the folder of the saved run: give neither "
@@ -306,12 +323,11 @@ def _run(args, stop) -> int:
     if not s["stable"]:
         console.print("[red]the run diverged; the partial results above were kept[/]")
         return 1
-    if stop.requested is not None:
+    if stop.requested is not None and s["stop_reason"] == "interrupted":
         resume = f"; go on with: quiltroll run --resume {out}" if saver is not None else ""
         console.print(f"interrupted by {stop.requested.name} at t = {s['sim_s']:.2f} s simulated; "
                       f"the results up to then are in {out}{resume}")
-        return stop.exit_code
-    return 0
+    return stop.exit_code  # 0, or 130 / 143 after a signal (also one that came while writing)
 
 
 def _cmd_study(args) -> int:

@@ -7,10 +7,10 @@ Each study writes every case's full outputs (``CASE/timeseries.csv``, ``summary.
 from __future__ import annotations
 
 import math
-
 import multiprocessing
 import signal
 import time
+import uuid
 import warnings
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
@@ -21,8 +21,8 @@ import pandas as pd
 
 from quiltroll import atomic, plots, report, theory
 from quiltroll.presets.table2 import STUDIES, TABLE2
-from quiltroll.result import Result
 from quiltroll.errors import ScenarioError
+from quiltroll.result import Result
 from quiltroll.scenario import Scenario
 
 STATE_INTERVAL_S = 0.5
@@ -81,7 +81,8 @@ def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | 
     work = {k: (unique[k], duration_s) for k in keys}
     by_key: dict[str, Result] = {}
     if scheduler is not None:
-        by_key = dict(zip(keys, _run_on_dask(scheduler, list(work.values()))))
+        got = _run_on_dask(scheduler, list(work.values()), should_stop)
+        by_key = {k: r for k, r in zip(keys, got) if r is not None}
     elif jobs <= 1 or len(work) == 1:
         for k in keys:
             by_key[k] = _simulate(work[k], should_stop)
@@ -116,9 +117,40 @@ def cut_short(scenarios: dict[str, Scenario], results: dict[str, Result]) -> tup
     return stopped, [n for n in scenarios if n not in results]
 
 
-def _run_on_dask(address: str, work: list) -> list[Result]:
+class _DaskStop:
+    """A Dask task's ``should_stop``: the cluster-wide event named ``name``, read at most every
+    ``DASK_POLL_S`` of wall time (each read is a round trip to the scheduler)."""
+
+    DASK_POLL_S = 0.5
+
+    def __init__(self, name: str):
+        from distributed import Event
+
+        self.event = Event(name)
+        self.last = 0.0
+        self.set = False
+
+    def __call__(self) -> bool:
+        now = time.monotonic()
+        if not self.set and now - self.last >= self.DASK_POLL_S:
+            self.last = now
+            self.set = self.event.is_set()
+        return self.set
+
+
+def _simulate_on_dask(args, stop_name: str) -> Result | None:
+    """A Dask task: None (not run) if the study was stopped before it started."""
+    stop = _DaskStop(stop_name)
+    if stop.event.is_set():
+        return None
+    return _simulate(args, stop)
+
+
+def _run_on_dask(address: str, work: list, should_stop=None) -> list[Result | None]:
+    """Each case as a task on the Dask cluster at ``address``. On ``should_stop()`` a cluster-wide
+    event stops the running tasks at their next record; the tasks not started return None."""
     try:
-        from distributed import Client
+        from distributed import Client, Event, wait as dask_wait
     except ImportError:
         raise ScenarioError("--scheduler", "needs Dask's distributed package: pip install distributed") from None
     try:
@@ -126,7 +158,16 @@ def _run_on_dask(address: str, work: list) -> list[Result]:
     except (OSError, TimeoutError) as exc:
         raise ScenarioError("--scheduler", f"cannot connect to the Dask scheduler at {address}: {exc}") from None
     with client:
-        futures = client.map(_simulate, work, pure=False)
+        name = f"quiltroll-stop-{uuid.uuid4().hex}"
+        stop = Event(name, client=client)
+        futures = [client.submit(_simulate_on_dask, w, name, pure=False) for w in work]
+        while not all(f.done() for f in futures):
+            try:
+                dask_wait(futures, timeout=0.2, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                pass
+            if should_stop is not None and should_stop() and not stop.is_set():
+                stop.set()
         return client.gather(futures)
 
 
