@@ -230,12 +230,6 @@ def test_pure_rotation_deformation_gives_a_couple_of_eq1():
     np.testing.assert_allclose(ti[0], -expected, rtol=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "bug in src/quiltroll/bushing.py: BushingSet.wrench measures the translational coordinate at "
-    "j's COM but applies the force at the midpoint of the two COMs (half the lever moment on each "
-    "body), so the elastic wrench is not the gradient of energy_J and does net work around a closed "
-    "cycle: here +3.3 times the largest stored energy (for a shear a sin t along y with a turn "
-    "b cos t about z alone: -L K22 a b pi / 2)"))
 def test_elastic_bushing_does_no_work_around_a_closed_cycle():
     """A conservation law: an elastic bushing (C = 0) is a spring, so the work its wrench does on
     the bodies around any closed cycle of deformation is zero (it only stores energy). i is held in
@@ -244,7 +238,8 @@ def test_elastic_bushing_does_no_work_around_a_closed_cycle():
     Bound 1e-3 of the stored energy: the rotational coordinate is a rotation vector, which a spring
     on it makes non-conservative only at O(|q_rot|^2) (<= 2.5e-3 at 0.05 rad; a wrench with the
     force's whole moment on i does 3e-5 of it here, and its work falls 16-fold per halving of the
-    turn); the midpoint split does 3.3 times the stored energy."""
+    turn); the midpoint split of the force's moment, before issue 12, did 3.3 times the stored
+    energy."""
     k = np.array([100.0, 200.0, 300.0, 4.0, 5.0, 6.0])
     bs = bushing.BushingSet([1], [2], [REST], k, np.zeros(6), np.ones((1, 6)))
     r_i = Rotation.from_rotvec([0.3, -0.5, 0.8])

@@ -255,15 +255,17 @@ class BushingSet:
         qd[:, 3:] = loc[:, :, 5]
         f = -(self.k * q + self.c * qd) + self.f0
         self._f = f
-        # Wrench on j in world axes, applied at the midpoint of the two COMs; reaction on i.
+        # Wrench on j in world axes at its COM, where the translational coordinate is measured; the
+        # reaction on i acts at the same point, so i also takes the force's moment dp x f. This
+        # is the gradient of the elastic energy (a spring does no work around a closed cycle);
+        # a split at the midpoint of the two COMs was not (issue 12).
         fc = self._fcols
         fc[:, :, 0] = f[:, :3]
         fc[:, :, 1] = f[:, 3:]
         world = np.matmul(ri, fc)
         fw = world[:, :, 0]
         tw = world[:, :, 1]
-        lever = _cross(0.5 * dp, fw)
-        return -fw, -lever - tw, fw, tw - lever
+        return -fw, -_cross(dp, fw) - tw, fw, tw
 
     def add_to(self, xfrc, xmat, xipos, cvel, subtree_com) -> None:
         """Add the bushing wrenches of :meth:`wrench` to ``xfrc`` (MuJoCo's ``xfrc_applied``,

@@ -387,17 +387,17 @@ def _add_drive(spec: mujoco.MjSpec, sc: Scenario) -> None:
 
 def _bushing_jacobian(model: mujoco.MjModel, data: mujoco.MjData, body_i: np.ndarray,
                       body_j: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Jacobian ``J`` (6 n, nv) of the bushing coordinates (relative velocity and angular velocity
-    of ``j`` against ``i`` at the midpoint of their centres, in ``i``'s axes) and ``M^-1 J^T``
+    """Jacobian ``J`` (6 n, nv) of the bushing coordinates (velocity of ``j``'s centre relative to
+    the point of ``i`` there, and the relative angular velocity, in ``i``'s axes) and ``M^-1 J^T``
     (as rows, (6 n, nv)) from MuJoCo's mass matrix at the state in ``data`` (after
     :func:`mujoco.mj_forward`)."""
     nv = model.nv
     jac = np.zeros((len(body_i), 6, nv))
     jp_i, jr_i, jp_j, jr_j = (np.zeros((3, nv)) for _ in range(4))
     for k, (i, j) in enumerate(zip(body_i, body_j)):
-        mid = 0.5 * (data.xipos[i] + data.xipos[j])
-        mujoco.mj_jac(model, data, jp_i, jr_i, mid, i)
-        mujoco.mj_jac(model, data, jp_j, jr_j, mid, j)
+        at = data.xipos[j]  # the bushing acts at j's COM (on j, and its reaction on i)
+        mujoco.mj_jac(model, data, jp_i, jr_i, at, i)
+        mujoco.mj_jac(model, data, jp_j, jr_j, at, j)
         rot_t = data.xmat[i].reshape(3, 3).T
         jac[k, :3] = rot_t @ (jp_j - jp_i)
         jac[k, 3:] = rot_t @ (jr_j - jr_i)
