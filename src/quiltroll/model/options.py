@@ -1,0 +1,78 @@
+"""Simulation options: integrator, solver and flags, the automatic time step from the stiffest element."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+
+from quiltroll.bushing import BushingSet
+from quiltroll.machine import TubeSection
+from quiltroll.model.shaft import SHAFT_DAMP_S
+from quiltroll.scenario import AUTO, Scenario
+
+DT_MAX_S = 2.0e-3
+"""Largest automatic time step [s]."""
+
+
+DT_SAFETY = 0.5
+"""Fraction of an explicit element's stability limit ``2/omega`` admitted as time step."""
+
+
+def _timestep(sc: Scenario, bushings: BushingSet) -> tuple[float, dict[str, float], list[str]]:
+    """Time step from the stiffest element; a warning if the user's step exceeds it."""
+    # Largest admissible step of each element: explicit springs DT_SAFETY x 2/omega; soft
+    # contacts timeconst/2 (below that MuJoCo silently stiffens them to 2 dt).
+    shaft_inertia = TubeSection(sc.shaft.diameter_m, sc.shaft.inner_diameter_m).inertia_kgm2(
+        sc.shaft.mass_kg, sc.greenhouse.length_m)[0]
+    limits = {"contact (timeconst/2)": 0.5 * sc.contact.timeconst_s}
+    if sc.machine.layout == "single":
+        limits["drive servo"] = DT_SAFETY * 2.0 / math.sqrt(sc.drive.servo_kp_Nm_rad / shaft_inertia)
+    else:
+        limits["shaft joints (2 b/k)"] = 2.0 * SHAFT_DAMP_S
+    if len(bushings):
+        limits["bushing"] = DT_SAFETY * bushings.critical_dt()
+        # all bushings together: the free linear system's own limit, with no further factor (the
+        # constraints only slow its modes; measured margin to divergence 2.7-2.9x on the paper's
+        # material, > 3x on the default felt: docs/numerics.md)
+        limits["bushings together"] = bushings.coupled_critical_dt()
+    dt_stable = min(limits.values())
+    warnings = []
+    if sc.numerics.timestep_s == AUTO:
+        dt = min(DT_MAX_S, dt_stable)
+    else:
+        dt = float(sc.numerics.timestep_s)
+        if dt > dt_stable:
+            worst = min(limits, key=limits.get)
+            warnings.append(
+                f"numerics.timestep_s = {dt:g} s exceeds the stability limit {dt_stable:.3g} s "
+                f"(set by the {worst}); the run may diverge")
+    return dt, limits, warnings
+
+
+def set_options(spec: mujoco.MjSpec, sc: Scenario, energy: bool) -> None:
+    """Integrator, gravity, solver iterations and flags of the model (``energy``: MuJoCo computes
+    potential and kinetic energy)."""
+    spec.modelname = "quiltroll"
+    opt = spec.option
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.gravity = [0, 0, -9.81]
+    opt.iterations = sc.numerics.solver_iterations
+    # collisions by MuJoCo's native CCD (its default): against a roof cylinder it let long box
+    # fragments sink where the roll sits on a gentle slope (11 mm after 0.1 s with a 1.0 m quilt,
+    # 1.4 mm with libccd), hence the roof as a convex hull of facets (roof.py)
+    if energy:
+        opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    # a bad qpos, qvel or qacc must stop the run as diverged (engine), not reset it silently
+    opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    spec.compiler.autolimits = True
+
+
+def finish_options(model: mujoco.MjModel, sc: Scenario, dt: float) -> None:
+    """Options set on the compiled model once the time step is known."""
+    if sc.quilt.n_columns == 1:
+        # one chain of fragments: its mass matrix and contact Jacobian are dense (each fragment
+        # hangs from all those above it), and MuJoCo's sparse path (chosen from nv >= 60) is the
+        # slower one: 140 rows 9.1 against 20.8 ms a step (bench/NOTES.md)
+        model.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+    model.eq_solref[:] = [max(2 * dt, 0.002), 1.0]
