@@ -302,22 +302,8 @@ def _run(args, stop) -> int:
     s = res.summary
     for w in s["warnings"][len(built.warnings):]:  # found during the run (e.g. shaft safety factor)
         console.print(f"[yellow]warning:[/] {w}")
-    if s["max_torque_Nm"] is not None:
-        console.print(
-            f"peak {s['max_torque_Nm']:.2f} N m at t = {s['t_at_max_s']:.1f} s (slope {s['slope_at_max_deg']:.1f} deg); "
-            f"theory peak {s['max_theory_torque_Nm']:.2f} N m; mean |sim - theory| "
-            f"{s['mean_abs_dev_from_theory_Nm']:.2f} N m")
-    if s.get("min_safety_factor") is not None:
-        back = s["t_back_in_step_s"]
-        console.print(
-            f"deviation: max {s['max_deviation_deg']:.2f} deg at t = {s['t_at_max_deviation_s']:.1f} s, "
-            f"back in step {'at t = %.1f s' % back if back is not None else 'not reached'}; motors max "
-            f"{s['max_torque_left_Nm']:.1f} / {s['max_torque_right_Nm']:.1f} N m; shaft safety factor "
-            f"{s['min_safety_factor']:.1f}")
-    if "release" in s and s["release"].get("started"):
-        r = s["release"]
-        console.print(f"release from t = {r['t_start_s']:.1f} s: torque {r['min_torque_Nm']:.2f} .. "
-                      f"{r['max_torque_Nm']:.2f} N m, mean {r['mean_torque_Nm']:.2f} N m")
+    for line in report.run_lines(s):
+        console.print(line)
     console.print(f"{s['stop_reason']} after {s['sim_s']:.1f} s simulated in {s['wall_s']:.1f} s wall "
                   f"(dt {s['dt_s'] * 1e3:.2f} ms) -> {out}")
     if not s["stable"]:

@@ -122,3 +122,26 @@ def run_report(out: Path, sc, res) -> list[str]:
         ("Software", versions()),
     ])
     return warnings
+
+
+def run_lines(s: dict) -> list[str]:
+    """The few lines ``quiltroll run`` prints of a run's summary ``s``: peak and theory, the two
+    ends and the shaft (double layout), the release."""
+    lines: list[str] = []
+    if s["max_torque_Nm"] is not None:
+        lines.append(
+            f"peak {s['max_torque_Nm']:.1f} N m at t = {s['t_at_max_s']:.1f} s (slope {s['slope_at_max_deg']:.1f} deg); "
+            f"theory peak {s['max_theory_torque_Nm']:.1f} N m; mean |sim - theory| "
+            f"{s['mean_abs_dev_from_theory_Nm']:.1f} N m")
+    if s.get("min_safety_factor") is not None:
+        back = s["t_back_in_step_s"]
+        lines.append(
+            f"deviation: max {s['max_deviation_deg']:.2f} deg at t = {s['t_at_max_deviation_s']:.1f} s, "
+            f"back in step {'at t = %.1f s' % back if back is not None else 'not reached'}; motors max "
+            f"{s['max_torque_left_Nm']:.1f} / {s['max_torque_right_Nm']:.1f} N m; shaft safety factor "
+            f"{s['min_safety_factor']:.1f}")
+    if "release" in s and s["release"].get("started"):
+        r = s["release"]
+        lines.append(f"release from t = {r['t_start_s']:.1f} s: torque {r['min_torque_Nm']:.2f} .. "
+                      f"{r['max_torque_Nm']:.1f} N m, mean {r['mean_torque_Nm']:.1f} N m")
+    return lines
