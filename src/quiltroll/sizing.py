@@ -1,0 +1,93 @@
+"""Machine sizing arithmetic (no MuJoCo): the standard motor for a torque, the gearbox, a worm
+gear's self-locking, the brake's holding torque. First part of issue 13 (``quiltroll size`` will
+feed it the simulated torques of each condition and layout).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+IEC_RATED_POWER_W: tuple[float, ...] = (
+    60.0, 90.0, 120.0, 180.0, 250.0, 370.0, 550.0, 750.0, 1100.0, 1500.0, 2200.0, 3000.0, 4000.0,
+    5500.0, 7500.0, 11000.0, 15000.0, 18500.0, 22000.0, 30000.0, 37000.0, 45000.0, 55000.0, 75000.0,
+)
+"""Standard rated outputs of induction motors [W]: the IEC 60072-1 series (the 0.37-7.5 kW steps
+of issue 13 and its neighbours); 120 W is the paper's 1:5 motor (Section 4.4), a common small
+gear-motor rating outside the IEC list, kept so the 1:5 model sizes to what it used."""
+
+SERVICE_FACTOR = 1.5
+"""Default service factor on the smoothed peak torque [-]: AGMA / ISO 6336-style application
+factor for a uniformly driven machine with moderate shocks (the roll climbs a step once per
+turn). ASSUMPTION: docs/assumptions.md; the user sets it."""
+
+
+@dataclass(frozen=True)
+class MotorChoice:
+    """The smallest standard motor that covers a torque: ``power_W`` rated output [W],
+    ``rated_torque_Nm`` its rated torque at the drive's output shaft [N m], ``required_Nm`` the
+    torque it must cover (peak x service factor), ``margin`` rated / required [-]."""
+
+    power_W: float
+    rated_torque_Nm: float
+    required_Nm: float
+
+    @property
+    def margin(self) -> float:
+        return self.rated_torque_Nm / self.required_Nm
+
+
+def rated_output_torque_Nm(power_W: float, output_speed_rad_s: float, efficiency: float) -> float:
+    """Rated torque [N m] at the gearbox output turning at ``output_speed_rad_s`` [rad/s]: the motor's
+    rated power through the gearbox's ``efficiency`` [-], :math:`T = \\eta P / \\omega_{out}`
+    (the gear ratio cancels: :math:`T = \\eta i P / \\omega_m`, :math:`\\omega_{out} = \\omega_m / i`)."""
+    return efficiency * power_W / output_speed_rad_s
+
+
+def select_motor(torque_Nm: float, output_speed_rad_s: float, efficiency: float,
+                 service_factor: float = SERVICE_FACTOR, series_W=IEC_RATED_POWER_W) -> MotorChoice | None:
+    """The smallest rating of ``series_W`` whose rated output torque covers ``service_factor x
+    torque_Nm`` at ``output_speed_rad_s``; None if even the largest does not."""
+    required = service_factor * torque_Nm
+    for power in sorted(series_W):
+        rated = rated_output_torque_Nm(power, output_speed_rad_s, efficiency)
+        if rated >= required:
+            return MotorChoice(power, rated, required)
+    return None
+
+
+def gear_ratio(motor_speed_rpm: float, output_speed_rad_s: float) -> float:
+    """Reduction ratio [-] from a motor's rated speed [r/min] to the drive's output speed [rad/s]."""
+    return motor_speed_rpm * 2.0 * math.pi / 60.0 / output_speed_rad_s
+
+
+def worm_efficiency(lead_angle_rad: float, friction: float) -> float:
+    """Forward efficiency [-] of a worm driving its wheel: :math:`\\tan\\gamma / \\tan(\\gamma + \\rho)`,
+    lead angle :math:`\\gamma`, friction angle :math:`\\rho = \\arctan\\mu` (Niemann, Maschinenelemente
+    III; Shigley, worm gearing)."""
+    return math.tan(lead_angle_rad) / math.tan(lead_angle_rad + math.atan(friction))
+
+
+def back_driving_efficiency(forward_efficiency: float) -> float:
+    """Efficiency [-] of the wheel driving the worm, from the forward efficiency alone:
+    :math:`\\eta' = 2 - 1/\\eta` (exact for small lead and friction angles, where
+    :math:`\\eta \\approx \\gamma/(\\gamma + \\rho)` and :math:`\\eta' \\approx (\\gamma - \\rho)/\\gamma`).
+    At or below 0 the gear does not run backwards: it self-locks."""
+    return 2.0 - 1.0 / forward_efficiency
+
+
+def self_locks(forward_efficiency: float) -> bool:
+    """Whether a worm gear of this forward efficiency holds its load without a brake (statically):
+    back-driving efficiency at or below 0, i.e. a forward efficiency at or below 50 %.
+
+    The textbook rule. The exact limit (lead angle = friction angle) lies at
+    :math:`(1 - \tan^2\rho)/2`, 49.5 % for mu = 0.1, so the rule is optimistic in that band; and it is
+    static: vibration can back-drive a gear that holds at rest, which is why the sizing also names
+    a brake torque."""
+    return back_driving_efficiency(forward_efficiency) <= 0.0
+
+
+def brake_torque_Nm(holding_torque_Nm: float, service_factor: float = SERVICE_FACTOR) -> float:
+    """Holding torque [N m] a brake (or a self-locking gear) must supply at the shaft: the largest
+    torque that held the roll during the release, times the service factor."""
+    return service_factor * max(holding_torque_Nm, 0.0)
