@@ -64,8 +64,12 @@ def test_stopped_dask_sweep_keeps_finished_cases_and_stops_the_rest():
     distributed = pytest.importorskip("distributed")
     from quiltroll import presets, studies
 
-    scs = {f"c{i}": presets.default().replace(quilt={"columns": 1, "length_m": 2.0 + 0.1 * i},
-                                              greenhouse={"apron_m": 1.0}) for i in range(4)}
+    # c0 is short (1 s simulated); the others wind a 2.8-3.0 m quilt (about 90 s simulated, 15-20 s
+    # wall each): the stop, 1 s after c0 is done, finds c1 running whatever the machine's speed
+    scs = {f"c{i}": presets.default().replace(quilt={"columns": 1, "length_m": 3.1 - 0.1 * i},
+                                              greenhouse={"apron_m": 1.0},
+                                              numerics={"duration_s": 1.0 if i == 0 else 300.0})
+           for i in range(4)}
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
         with distributed.Client(cluster.scheduler_address) as client:
@@ -76,13 +80,12 @@ def test_stopped_dask_sweep_keeps_finished_cases_and_stops_the_rest():
                 done = [k for k, v in client.who_has().items() if v]
                 if done and not t_first:
                     t_first.append(time.monotonic())
-                return bool(t_first) and time.monotonic() - t_first[0] > 3.0
+                return bool(t_first) and time.monotonic() - t_first[0] > 1.0
 
-            results = studies.run_many(scs, duration_s=30.0, scheduler=cluster.scheduler_address,
-                                       should_stop=should_stop)
+            results = studies.run_many(scs, scheduler=cluster.scheduler_address, should_stop=should_stop)
     stopped, not_run = studies.cut_short(scs, results)
     assert results["c0"].summary["stop_reason"] == "duration"
-    assert stopped == ["c1"] and 0 < results["c1"].summary["sim_s"] < 30.0
+    assert stopped == ["c1"] and 0 < results["c1"].summary["sim_s"] < 300.0
     assert not_run == ["c2", "c3"]
 
 
