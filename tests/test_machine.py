@@ -88,12 +88,24 @@ def test_column_scales_of_a_non_uniform_quilt(default_scenario):
     np.testing.assert_allclose(rho, 1.0)
 
 
-def test_compliant_shaft_stiffness_by_hand(default_scenario):
-    sc = default_scenario.replace(machine={"layout": "double", "shaft_segments": 10})
-    k_t, k_b = shaft_joint_stiffness(sc)
-    i = math.pi * (0.066**4 - 0.059**4) / 64
-    assert k_t == pytest.approx(7.93e10 * 2 * i / 0.3)
-    assert k_b == pytest.approx(2.06e11 * i / 0.3)
+@pytest.mark.parametrize("segments", [2, 10])
+def test_compliant_shaft_twists_as_the_tube(default_scenario, segments):
+    """The compiled double-layout shaft, its junction springs in series, twists under an end torque
+    by T L / (G J) and bends under an end moment by M L / (E I) of the whole 3 m tube, with J and I
+    of the 66 x 3.5 mm tube by hand: J = pi (0.066^4 - 0.059^4) / 32 = pi x 6.8575e-6 / 32 = 6.7322e-7 m^4 (before
+    issue 13 the shaft was n / (n - 1) too stiff)."""
+    sc = default_scenario.replace(machine={"layout": "double", "shaft_segments": segments},
+                                  quilt={"rows": 6, "columns": 2})
+    m = build(sc).model
+    j = math.pi * (0.066**4 - 0.059**4) / 32
+    assert j == pytest.approx(6.7322e-7, rel=1e-4)
+    names = [m.joint(i).name for i in range(m.njnt)]
+    twist = [m.jnt_stiffness[m.joint(n).id] for n in names if n.startswith("twist_")]
+    bend = [m.jnt_stiffness[m.joint(n).id] for n in names if n.startswith("bend_y_")]
+    assert len(twist) == len(bend) == segments - 1
+    torque = 100.0  # N m at one end: each junction turns T / k, in series
+    assert sum(torque / k for k in twist) == pytest.approx(torque * 3.0 / (7.93e10 * j), rel=1e-9)
+    assert sum(torque / k for k in bend) == pytest.approx(torque * 3.0 / (2.06e11 * j / 2), rel=1e-9)
 
 
 def _double(**kw):

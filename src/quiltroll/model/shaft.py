@@ -51,11 +51,16 @@ def _shaft_segments(sc: Scenario) -> tuple[int, float]:
 
 
 def shaft_joint_stiffness(sc: Scenario) -> tuple[float, float]:
-    """Torsional ``G J / l`` and bending ``E I / l`` stiffness [N m/rad] of one segment junction."""
+    """Torsional ``G J / l`` and bending ``E I / l`` stiffness [N m/rad] of one segment junction,
+    ``l = L / (n - 1)``: the ``n - 1`` junctions of ``n`` rigid segments in series carry the whole
+    tube's compliance ``L / (G J)`` (with ``l = L / n``, until issue 13, the shaft was
+    ``n / (n - 1)`` too stiff: 11 % for 10 segments)."""
     sh = sc.shaft
     sec = TubeSection(sh.diameter_m, sh.inner_diameter_m)
-    _, seg = _shaft_segments(sc)
-    return sh.shear_modulus_Pa * sec.polar_moment_m4 / seg, sh.youngs_modulus_Pa * sec.second_moment_m4 / seg
+    n, _ = _shaft_segments(sc)
+    per_junction = sc.greenhouse.length_m / (n - 1)
+    return (sh.shear_modulus_Pa * sec.polar_moment_m4 / per_junction,
+            sh.youngs_modulus_Pa * sec.second_moment_m4 / per_junction)
 
 
 def _add_drive(spec: mujoco.MjSpec, sc: Scenario) -> None:
