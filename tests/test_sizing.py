@@ -2,6 +2,7 @@
 
 import math
 
+import numpy as np
 import pytest
 
 from quiltroll import sizing
@@ -56,3 +57,35 @@ def test_paper_motor_and_brake_by_hand():
     assert sizing.rated_output_torque_Nm(120.0, math.radians(16.8), 0.5) == pytest.approx(204.63, rel=1e-4)
     assert sizing.brake_torque_Nm(20.0, 1.5) == 30.0 and sizing.brake_torque_Nm(-3.0) == 0.0
     assert sizing.self_locks(0.5) and not sizing.self_locks(0.51)
+
+
+@pytest.mark.parametrize("layout", sizing.LAYOUTS)
+def test_shaft_torsion_by_numerical_statics(layout):
+    """Second method: the shaft cut into 2000 pieces, each loaded by its share of the quilt torque;
+    the torsion in each cut from equilibrium of what lies beyond it (a running sum from the free
+    end, or from the symmetry plane), the twist as the sum of torsion x piece / (G J)."""
+    length, torque, g = 60.0, 900.0, 7.93e10
+    d_out, d_in = 0.076, 0.068
+    j = math.pi * (d_out**4 - d_in**4) / 32
+    n = 2000
+    dx = length / n
+    load = np.full(n, torque / n)  # N m per piece, evenly
+    x = (np.arange(n) + 0.5) * dx
+    if layout == "one_end":  # drive at x = 0: the cut at x carries everything beyond it
+        torsion = np.cumsum(load[::-1])[::-1]
+        twist = float((torsion * dx).sum() / (g * j))
+    else:  # the middle (drive at L/2: the half beyond it) or both ends (drive at 0: up to L/2)
+        half = x < 0.5 * length
+        part = load[half] if layout == "two_ends" else load[~half]
+        torsion = np.cumsum(part[::-1])[::-1]  # from the free end (or the symmetry plane) back
+        twist = float((torsion * dx).sum() / (g * j))
+    got = sizing.shaft_load(layout, torque, length, g, j, 0.5 * d_out, 235e6)
+    assert got.max_torsion_Nm == pytest.approx(torsion.max(), rel=1e-9)
+    assert got.twist_rad == pytest.approx(twist, rel=1e-3)  # the pieces' midpoint sum: O(1/n^2)
+    assert got.motor_torque_Nm == pytest.approx(torque / (2 if layout == "two_ends" else 1))
+    # one end twists four times as much as the other two (T L / 2 against T L / 8)
+    ratio = sizing.shaft_load("one_end", torque, length, g, j, 0.038, 235e6).twist_rad / got.twist_rad
+    assert ratio == pytest.approx(1.0 if layout == "one_end" else 4.0, rel=1e-12)
+    # shear at the outer fibre and its von Mises safety against 235 MPa
+    tau = torsion.max() * 0.038 / j
+    assert got.safety_factor == pytest.approx(235e6 / (math.sqrt(3) * tau), rel=1e-9)

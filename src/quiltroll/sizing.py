@@ -91,3 +91,42 @@ def brake_torque_Nm(holding_torque_Nm: float, service_factor: float = SERVICE_FA
     """Holding torque [N m] a brake (or a self-locking gear) must supply at the shaft: the largest
     torque that held the roll during the release, times the service factor."""
     return service_factor * max(holding_torque_Nm, 0.0)
+
+
+LAYOUTS = ("one_end", "middle", "two_ends")
+"""Where the drive torque enters the shaft: one motor at one end, one motor in the middle, a motor
+at both ends (the paper's machine)."""
+
+
+@dataclass(frozen=True)
+class ShaftLoad:
+    """A drive layout's shaft under a quilt torque spread evenly along it: ``motor_torque_Nm``
+    each motor supplies, ``max_torsion_Nm`` the largest torsion in the tube, ``twist_rad`` the
+    largest twist between a drive point and the shaft, ``shear_Pa`` the largest shear stress,
+    ``safety_factor`` yield over the von Mises stress of that shear (torsion only)."""
+
+    layout: str
+    motor_torque_Nm: float
+    max_torsion_Nm: float
+    twist_rad: float
+    shear_Pa: float
+    safety_factor: float
+
+
+def shaft_load(layout: str, torque_Nm: float, length_m: float, shear_modulus_Pa: float, polar_moment_m4: float,
+               outer_radius_m: float, yield_Pa: float) -> ShaftLoad:
+    """Quasi-static torsion of the shaft when the quilt's torque ``torque_Nm`` is spread evenly over
+    ``length_m`` (a uniform quilt) and enters at the layout's drive points.
+
+    From a drive point the torsion falls linearly to zero where the load it carries ends: one end,
+    ``T`` over ``L`` (twist ``T L / (2 G J)``); the middle or both ends, ``T/2`` over ``L/2``
+    (twist ``T L / (8 G J)``), four times less.
+    """
+    if layout not in LAYOUTS:
+        raise ValueError(f"layout must be one of {LAYOUTS}; got {layout!r}")
+    span, carried = (length_m, torque_Nm) if layout == "one_end" else (0.5 * length_m, 0.5 * torque_Nm)
+    motor = torque_Nm if layout != "two_ends" else 0.5 * torque_Nm
+    twist = carried * span / (2.0 * shear_modulus_Pa * polar_moment_m4)
+    shear = carried * outer_radius_m / polar_moment_m4
+    vm = math.sqrt(3.0) * shear
+    return ShaftLoad(layout, motor, carried, twist, shear, yield_Pa / vm if vm > 0 else math.inf)
