@@ -1,0 +1,103 @@
+"""Operating conditions (issue 13): dry, wet, snow, icy, each an overlay on a scenario's quilt and
+contacts. Every default is an ASSUMPTION with its reasoning in docs/assumptions.md ("Operating
+conditions"); each can be changed.
+
+- **wet**: the quilt takes up water, ``water_uptake`` times its dry mass, and a wet quilt's
+  friction on film and steel differs from a dry one's;
+- **snow**: ``snow_depth_m`` of snow of ``snow_density_kg_m3`` on the laid quilt, of which the roll
+  carries ``snow_carried`` (the rest slides off and is not modelled): it is added to the quilt's
+  areal mass;
+- **icy**: the roof film is iced, ``friction_roof`` falls.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+from quiltroll.errors import ScenarioError
+from quiltroll.scenario import Scenario
+
+KINDS = ("dry", "wet", "snow", "icy")
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One operating condition: ``name``; ``water_uptake`` water taken up [fraction of the dry
+    mass]; ``snow_depth_m`` [m] and ``snow_density_kg_m3`` [kg/m^3] on the laid quilt;
+    ``snow_carried`` [-] the fraction the roll carries; ``friction_roof``, ``friction_shaft``,
+    ``friction_quilt`` [-] that replace the scenario's (None: keep them)."""
+
+    name: str
+    water_uptake: float = 0.0
+    snow_depth_m: float = 0.0
+    snow_density_kg_m3: float = 100.0
+    snow_carried: float = 0.5
+    friction_roof: float | None = None
+    friction_shaft: float | None = None
+    friction_quilt: float | None = None
+
+
+DEFAULTS: dict[str, Condition] = {
+    "dry": Condition("dry"),
+    # a felt quilt soaked by rain: twice its dry mass (straw mats "double", shared notes §4);
+    # wet nonwovens grip more, wet steel less (shared notes §6)
+    "wet": Condition("wet", water_uptake=1.0, friction_roof=0.7, friction_shaft=0.4, friction_quilt=0.9),
+    # 10 cm of fresh dry snow, 100 kg/m^3 (1 in of water = 12 in of dry snow = 25 kg/m^2), half
+    # of it wound in with the quilt
+    "snow": Condition("snow", snow_depth_m=0.1, snow_density_kg_m3=100.0, snow_carried=0.5),
+    # iced film: ice on a polymer, mu ~0.1
+    "icy": Condition("icy", friction_roof=0.1),
+}
+
+_RANGES = {  # field -> (lo, hi, lo_open)
+    "water_uptake": (0.0, 5.0, False),
+    "snow_depth_m": (0.0, 2.0, False),
+    "snow_density_kg_m3": (0.0, 917.0, True),  # up to ice
+    "snow_carried": (0.0, 1.0, False),
+    "friction_roof": (0.0, 5.0, False),
+    "friction_shaft": (0.0, 5.0, False),
+    "friction_quilt": (0.0, 5.0, False),
+}
+
+
+def from_table(name: str, table: dict) -> Condition:
+    """A condition from a TOML table ``[conditions.NAME]``: ``kind`` (default: NAME if it is a kind)
+    picks the defaults, the other keys overlay them. Bad keys or values raise ScenarioError naming
+    ``conditions.NAME.KEY`` and the allowed range."""
+    where = f"conditions.{name}"
+    if not isinstance(table, dict):
+        raise ScenarioError(where, "must be a table of keys")
+    kind = table.get("kind", name if name in KINDS else None)
+    if kind not in KINDS:
+        raise ScenarioError(f"{where}.kind", f"must be one of {', '.join(map(repr, KINDS))}; got {kind!r}")
+    values = {}
+    for key, value in table.items():
+        if key == "kind":
+            continue
+        if key not in _RANGES:
+            raise ScenarioError(f"{where}.{key}", f"unknown key; allowed: kind, {', '.join(_RANGES)}")
+        lo, hi, lo_open = _RANGES[key]
+        ok = (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+              and (value > lo if lo_open else value >= lo) and value <= hi)
+        if not ok:
+            rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
+            raise ScenarioError(f"{where}.{key}", f"must be a number in {rng}; got {value!r}")
+        values[key] = float(value)
+    return dataclasses.replace(DEFAULTS[kind], name=name, **values)
+
+
+def areal_density_kg_m2(sc: Scenario, cond: Condition) -> float:
+    """The quilt's areal density [kg/m^2] under ``cond``: dry x (1 + uptake) plus the carried snow."""
+    q = sc.quilt
+    return q.areal_density_kg_m2 * (1.0 + cond.water_uptake) + cond.snow_carried * cond.snow_depth_m * cond.snow_density_kg_m3
+
+
+def apply(sc: Scenario, cond: Condition) -> Scenario:
+    """The scenario under ``cond``: the quilt's density raised to :func:`areal_density_kg_m2` (its
+    thickness kept), the contacts' friction replaced where the condition sets it."""
+    quilt = {"density_kg_m3": areal_density_kg_m2(sc, cond) / sc.quilt.thickness_m}
+    contact = {k: getattr(cond, k) for k in ("friction_roof", "friction_shaft", "friction_quilt")
+               if getattr(cond, k) is not None}
+    return sc.replace(quilt=quilt, contact=contact)

@@ -1,0 +1,51 @@
+"""Operating conditions: overlays by hand, bad input, and the order of the loads they cause."""
+
+import pytest
+
+from quiltroll import conditions, engine, presets
+from quiltroll.errors import ScenarioError
+
+
+def test_overlays_by_hand(default_scenario):
+    sc = default_scenario  # 100 kg/m^3 x 0.015 m = 1.5 kg/m^2 dry
+    wet = conditions.apply(sc, conditions.DEFAULTS["wet"])
+    assert wet.quilt.areal_density_kg_m2 == pytest.approx(3.0)  # doubled
+    assert (wet.contact.friction_roof, wet.contact.friction_shaft) == (0.7, 0.4)
+    snow = conditions.apply(sc, conditions.DEFAULTS["snow"])
+    # 1.5 + 0.5 x 0.1 m x 100 kg/m^3 = 6.5 kg/m^2
+    assert snow.quilt.areal_density_kg_m2 == pytest.approx(6.5)
+    assert snow.quilt.thickness_m == sc.quilt.thickness_m and snow.contact == sc.contact
+    icy = conditions.apply(sc, conditions.DEFAULTS["icy"])
+    assert icy.contact.friction_roof == 0.1 and icy.quilt == sc.quilt
+    assert conditions.apply(sc, conditions.DEFAULTS["dry"]) == sc
+    heavy = conditions.from_table("heavy_snow", {"kind": "snow", "snow_depth_m": 0.3, "snow_density_kg_m3": 300})
+    # 1.5 + 0.5 x 0.3 x 300 = 46.5 kg/m^2
+    assert conditions.areal_density_kg_m2(sc, heavy) == pytest.approx(46.5)
+
+
+@pytest.mark.parametrize("table, where", [
+    ({"kind": "snow", "snow_depth_m": -0.1}, "conditions.c.snow_depth_m: must be a number in [0, 2]"),
+    ({"kind": "wet", "water_uptake": 6}, "conditions.c.water_uptake: must be a number in [0, 5]"),
+    ({"kind": "hail"}, "conditions.c.kind: must be one of 'dry', 'wet', 'snow', 'icy'"),
+    ({"kind": "icy", "friction_roof": float("nan")}, "conditions.c.friction_roof: must be a number"),
+    ({"kind": "dry", "depth": 1}, "conditions.c.depth: unknown key"),
+])
+def test_bad_conditions_name_the_field(table, where):
+    with pytest.raises(ScenarioError) as exc:
+        conditions.from_table("c", table)
+    assert str(exc.value).startswith(where)
+
+
+def test_wet_and_snow_load_the_drive_more_than_dry():
+    """The same 1:5 greenhouse, Table 2 case 4 (the quilt on the roof, so the roll climbs from the
+    start), 25 s of the reduced model: the mean drive torque after the ramp is larger wet (twice
+    the mass, more friction on the film) and under snow (4.3 times the mass) than dry, and the
+    load under snow, wound in with the quilt, exceeds the wet one."""
+    base = presets.default().replace(quilt={"grid": "reduced", "length_m": 2.0}, greenhouse={"apron_m": 0.0})
+    means = {}
+    for kind in ("dry", "wet", "snow"):
+        res = engine.simulate(conditions.apply(base, conditions.DEFAULTS[kind]), duration_s=25.0)
+        assert res.summary["stable"], kind
+        means[kind] = res.summary["mean_torque_Nm"]
+    assert means["wet"] > means["dry"] and means["snow"] > means["dry"]
+    assert means["snow"] > means["wet"]
