@@ -58,6 +58,13 @@ def _dt_list(text: str) -> tuple[float | str, ...]:
     return tuple(out)
 
 
+def _name_list(text: str) -> tuple[str, ...]:
+    values = tuple(v.strip() for v in text.split(",") if v.strip())
+    if not values:
+        raise argparse.ArgumentTypeError(f"must be comma-separated names; got {text!r}")
+    return values
+
+
 def _grading_list(text: str) -> tuple[str, ...]:
     values = tuple(v.strip() for v in text.split(",") if v.strip())
     bad = [v for v in values if v not in ("uniform", "roll")]
@@ -108,6 +115,16 @@ def _parser() -> argparse.ArgumentParser:
                     help="convergence: row gradings (uniform,roll: equal rows, or rows graded to the roll)")
     st.add_argument("--columns", type=_int_list, default=(1,),
                     help="convergence: columns (default 1: one column of full width, exact for a symmetric quilt)")
+    sz = sub.add_parser("size", help="size motor, gearbox, shaft and brake over the operating conditions")
+    sz.add_argument("scenario", nargs="?", help="scenario TOML, with optional [conditions.NAME] tables")
+    sz.add_argument("--out", help="output directory (default: runs/size)")
+    sz.add_argument("--jobs", type=_jobs, default=os.cpu_count() or 1, help="parallel workers (default: all cores)")
+    sz.add_argument("--scheduler", metavar="ADDRESS", help="run the conditions on a Dask cluster instead of --jobs")
+    sz.add_argument("--conditions", type=_name_list,
+                    help="conditions to run, comma-separated (default: the scenario's, else dry,wet,snow,icy)")
+    sz.add_argument("--duration", type=_positive, help="simulated time per condition [s] (default: wound and released)")
+    sz.add_argument("--service-factor", type=_positive, default=1.5,
+                    help="factor on the 1 s peak torque for the motor and the brake (default 1.5)")
     rn = sub.add_parser("render", help="snapshots, side view and animation of a run (headless)")
     rn.add_argument("source", help="a run directory (from 'quiltroll run') or a scenario TOML to run first")
     rn.add_argument("--times", type=_float_list, help="snapshot times [s] (default: 5 evenly spread)")
@@ -357,13 +374,43 @@ def _study(args, stop) -> int:
     return 0
 
 
+def _cmd_size(args) -> int:
+    from quiltroll import conditions, scenario, sizing_study
+    from quiltroll.interrupt import StopRequest
+
+    base, conds = scenario.load_conditions(args.scenario)
+    known = {c.name: c for c in conds} or dict(conditions.DEFAULTS)
+    if args.conditions:
+        pool = dict(conditions.DEFAULTS) | {c.name: c for c in conds}
+        bad = [n for n in args.conditions if n not in pool]
+        if bad:
+            raise ScenarioError("--conditions", f"must name conditions of the scenario or of "
+                                                f"{', '.join(conditions.KINDS)}; got {', '.join(bad)}")
+        known = {n: pool[n] for n in args.conditions}
+    out = Path(args.out or "runs/size")
+    if out.exists() and not out.is_dir():
+        raise ScenarioError("--out", f"must be a folder (new or existing); {out} is a file")
+    for c in known.values():  # every condition valid on this scenario before any runs
+        conditions.apply(base, c)
+    with StopRequest() as stop:
+        res = sizing_study.size(out, base, list(known.values()), jobs=args.jobs, duration_s=args.duration,
+                                scheduler=args.scheduler, should_stop=stop, service_factor=args.service_factor)
+    print(res.answer)
+    print(f"sizing: {len(res.results)} condition(s) -> {out / 'report.md'}")
+    if stop.requested is not None:
+        print(f"interrupted by {stop.requested.name}: cut short {', '.join(res.interrupted) or 'none'}; "
+              f"not run {', '.join(res.not_run) or 'none'} -> {out}", file=sys.stderr)
+        return stop.exit_code
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     # headless rendering (snapshots, animations) through EGL unless the user chose a backend: MuJoCo
     # reads MUJOCO_GL when it is first imported, which the commands below do
     os.environ.setdefault("MUJOCO_GL", "egl")
     args = _parser().parse_args(argv)
     try:
-        return {"run": _cmd_run, "theory": _cmd_theory, "study": _cmd_study,
+        return {"run": _cmd_run, "theory": _cmd_theory, "study": _cmd_study, "size": _cmd_size,
                 "validate": _cmd_validate, "render": _cmd_render}[args.command](args)
     except ScenarioError as exc:
         print(f"quiltroll: error: {exc}", file=sys.stderr)

@@ -1,0 +1,174 @@
+"""``quiltroll size``: every operating condition of a greenhouse, simulated (roll-up, then release)
+through the process pool or Dask, and sized for each drive layout: motor, gearbox, shaft, brake.
+
+The quilt's torque does not depend on where the drive enters the shaft (the reduced model carries
+the whole width), so each condition is simulated once; the layouts then differ in how many motors
+share it and in the shaft's torsion (:func:`quiltroll.sizing.shaft_load`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from quiltroll import atomic, conditions, plots, report, sizing, studies, theory, validation
+from quiltroll.machine import TubeSection
+from quiltroll.result import Result
+from quiltroll.scenario import Scenario
+
+
+@dataclass
+class SizingResult:
+    """``rows`` one per condition and layout (the table of ``sizing.csv``), ``answer`` the opening
+    paragraph, ``results`` each condition's simulation, ``interrupted`` / ``not_run`` the cases a
+    stop request cut short."""
+
+    rows: list[dict]
+    answer: str
+    results: dict[str, Result]
+    interrupted: list[str] = field(default_factory=list)
+    not_run: list[str] = field(default_factory=list)
+
+
+def condition_row(sc: Scenario, cond: conditions.Condition, res: Result) -> dict:
+    """The figures of one condition's simulation (``sc``: the scenario under ``cond``) that the
+    sizing uses (keys carry units)."""
+    ch, s = res.channels, res.summary
+    up = ch["phase"] == 0
+    up_ch = {k: v[up] for k, v in ch.items()}
+    smooth = studies.smoothed(up_ch, 1.0) if up.any() else np.zeros(0)
+    omega = math.radians(sc.drive.speed_deg_s)
+    on = up & (ch["t_s"] > 1.0)
+    k_fit = (validation.fit_k(ch["torque_Nm"][on], np.maximum(ch["rolled_length_m"][on], 0.0),
+                              np.radians(ch["slope_deg"][on]), sc) if on.sum() > 2 else None)
+    release = s.get("release", {})
+    return {
+        "condition": cond.name,
+        "areal_density_kg_m2": sc.quilt.areal_density_kg_m2,  # sc: the scenario under the condition
+        "peak_Nm": s["max_torque_Nm"],
+        "peak_1s_Nm": float(smooth.max()) if len(smooth) else None,
+        "peak_power_W": float(smooth.max()) * omega if len(smooth) else None,
+        "theory_peak_Nm": s["max_theory_torque_Nm"],
+        "k_fitted": k_fit,
+        "holding_Nm": release.get("max_torque_Nm") if release.get("started") else None,
+        "stop": s["stop_reason"],
+    }
+
+
+def layout_rows(sc: Scenario, cond_row: dict, service_factor: float) -> list[dict]:
+    """One row per drive layout for a condition: the motor each one needs, the shaft, the brake."""
+    sh, mo = sc.shaft, sc.motor
+    omega = math.radians(sc.drive.speed_deg_s)
+    section = TubeSection(sh.diameter_m, sh.inner_diameter_m)
+    rows = []
+    for layout in sizing.LAYOUTS:
+        torque = cond_row["peak_1s_Nm"]
+        row = dict(cond_row, layout=layout)
+        if torque is None:
+            rows.append(row)
+            continue
+        load = sizing.shaft_load(layout, torque, sc.greenhouse.length_m, sh.shear_modulus_Pa,
+                                 section.polar_moment_m4, 0.5 * sh.diameter_m, sh.yield_strength_Pa)
+        choice = sizing.select_motor(load.motor_torque_Nm, omega, mo.efficiency, service_factor)
+        holding = cond_row["holding_Nm"]
+        motors = 2 if layout == "two_ends" else 1
+        row.update({
+            "motors": motors,
+            "motor_torque_Nm": load.motor_torque_Nm,
+            "motor_kW": choice.power_W / 1e3 if choice else None,
+            "motor_rated_Nm": choice.rated_torque_Nm if choice else None,
+            "installed_kW": motors * choice.power_W / 1e3 if choice else None,
+            "gear_ratio": mo.gear_ratio,
+            "motor_speed_rpm": mo.gear_ratio * omega * 60.0 / (2.0 * math.pi),
+            "shaft_safety_factor": load.safety_factor,
+            "shaft_twist_deg": math.degrees(load.twist_rad),
+            "brake_Nm": (sizing.brake_torque_Nm(holding, service_factor) / motors) if holding is not None else None,
+            "self_locking": sizing.self_locks(mo.efficiency),
+        })
+        rows.append(row)
+    return rows
+
+
+def answer(sc: Scenario, rows: list[dict]) -> str:
+    """The opening paragraph: the layout that needs the least installed power with the shaft safe
+    in every condition, its motor, gear ratio, shaft and brake, and the condition that governs."""
+    sh = sc.shaft
+    sized = [r for r in rows if r.get("installed_kW") is not None]
+    if not sized:
+        return "No condition ran past its start-up: nothing to size."
+    by_layout = {}
+    for lay in sizing.LAYOUTS:
+        mine = [r for r in sized if r["layout"] == lay]
+        if mine and all(r["shaft_safety_factor"] >= sh.min_safety_factor for r in mine):
+            by_layout[lay] = max(mine, key=lambda r: (r["installed_kW"], r["motor_torque_Nm"]))
+    if not by_layout:
+        worst = min(sized, key=lambda r: r["shaft_safety_factor"])
+        return (f"No drive layout keeps the shaft's safety factor at {sh.min_safety_factor} in every condition: the "
+                f"least is {worst['shaft_safety_factor']:.2f} ({worst['condition']}, {worst['layout']}); a stronger "
+                f"shaft is needed.")
+    lay, gov = min(by_layout.items(), key=lambda kv: (kv[1]["installed_kW"], sizing.LAYOUTS.index(kv[0])))
+    names = {"one_end": "one motor at one end", "middle": "one motor in the middle", "two_ends": "two-end drive"}
+    brake = max((r["brake_Nm"] for r in sized if r["layout"] == lay and r["brake_Nm"] is not None), default=None)
+    lock = "self-locking gear (efficiency <= 50 %)" if gov["self_locking"] else "gear not self-locking"
+    return (f"For this greenhouse: {gov['motors']} x {gov['motor_kW']:g} kW motor{'s' if gov['motors'] > 1 else ''} "
+            f"({names[lay]}), gear ratio {gov['gear_ratio']:g} ({gov['motor_speed_rpm']:.0f} r/min at the motor), "
+            f"shaft {sh.diameter_m * 1e3:.0f} x {(sh.diameter_m - sh.inner_diameter_m) * 500:.1f} mm "
+            f"(least safety factor {min(r['shaft_safety_factor'] for r in sized if r['layout'] == lay):.1f}, "
+            f"largest twist {max(r['shaft_twist_deg'] for r in sized if r['layout'] == lay):.2f} deg), brake "
+            + (f"{brake:.0f} N m per motor" if brake is not None else "not sized (no release ran)")
+            + f", {lock}; governing case: {gov['condition']}, {names[lay]}.")
+
+
+def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition], jobs: int = 1,
+         duration_s: float | None = None, scheduler: str | None = None, should_stop=None,
+         service_factor: float = sizing.SERVICE_FACTOR) -> SizingResult:
+    """Simulate ``base`` under each condition (roll-up, then release), size it for each layout and
+    write ``sizing.csv``, ``sizing.json``, ``report.md`` and one torque figure per condition into
+    ``out_dir`` (each condition's run in ``out_dir/NAME/``)."""
+    out = atomic.begin(out_dir)
+    scs = {c.name: conditions.apply(base, c).replace(drive={"direction": "release"}) for c in conds}
+    results = studies.run_many(scs, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop)
+    stopped, not_run = studies.cut_short(scs, results)
+    rows = []
+    for c in conds:
+        if c.name not in results:
+            continue
+        res = results[c.name]
+        res.save(out / c.name)
+        plots.save(plots.torque_figure(res.channels, title=f"{c.name}: drive torque",
+                                       theory=theory.theory_curve(scs[c.name])), out / f"torque_{c.name}.png")
+        rows += layout_rows(scs[c.name], condition_row(scs[c.name], c, res), service_factor)
+    text = answer(base, rows)
+    with atomic.replacing(out / "sizing.csv") as tmp:
+        pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.6g")
+    atomic.write_text(out / "sizing.json", json.dumps({"answer": text, "service_factor": service_factor,
+                                                       "conditions": [asdict(c) for c in conds], "rows": rows,
+                                                       "interrupted": stopped, "not_run": not_run}, indent=2) + "\n")
+    _report(out, base, conds, rows, text, service_factor, stopped, not_run)
+    return SizingResult(rows, text, results, stopped, not_run)
+
+
+def _report(out, base, conds, rows, text, service_factor, stopped, not_run) -> None:
+    cols = [("condition", "condition", ""), ("layout", "layout", ""), ("peak_Nm", "peak [N m]", ".1f"),
+            ("peak_1s_Nm", "1 s peak [N m]", ".1f"), ("peak_power_W", "peak power [W]", ".0f"),
+            ("theory_peak_Nm", "theory peak [N m]", ".1f"), ("k_fitted", "fitted k", ".3f"),
+            ("motor_torque_Nm", "per motor [N m]", ".1f"), ("motor_kW", "motor [kW]", "g"),
+            ("motors", "motors", ""), ("shaft_safety_factor", "shaft safety", ".1f"),
+            ("shaft_twist_deg", "twist [deg]", ".2f"), ("holding_Nm", "holding [N m]", ".1f"),
+            ("brake_Nm", "brake per motor [N m]", ".1f")]
+    cut = studies._cut_short_text(stopped, not_run)
+    figs = "\n\n".join(f"![{c.name}](torque_{c.name}.png)" for c in conds if any(r["condition"] == c.name for r in rows))
+    report.write(out / "report.md", "Sizing", [
+        ("Answer", text + cut),
+        ("Table", f"Service factor {service_factor:g} on the 1 s peak; motors from the IEC 60072-1 series through "
+                  f"the gearbox's efficiency {base.motor.efficiency:g}; shaft torsion for an evenly spread quilt "
+                  f"(quiltroll.sizing).\n\n" + report.md_table(rows, cols)),
+        ("Torque per condition", figs or "no condition ran"),
+        ("Scenario", report.scenario_block("base", base.dumps())),
+        ("Software", report.versions()),
+    ])
