@@ -153,18 +153,19 @@ def test_fuzzed_current_logs_validate_or_are_refused(tmp_path_factory, short_run
     assert code in (0, 1, 2)
 
 
-OPTION_VALUES = st.one_of(st.sampled_from(["0", "-1", "nan", "inf", "1e9", "0.02", "1", "3", "auto", "x", "",
+OPTION_VALUES = st.one_of(st.sampled_from(["0", "-1", "nan", "inf", "1e9", "0.02", "1", "3", "auto", "x", "", "dry,wet",
                                            "35,70", "uniform,roll", "0,5", "a,b", "--quiet"]),
                           st.text(max_size=6))
 
 
 @st.composite
 def argvs(draw, tmp):
-    cmd = draw(st.sampled_from(["run", "theory", "study", "render", "validate", "bogus"]))
+    cmd = draw(st.sampled_from(["run", "theory", "study", "size", "render", "validate", "bogus"]))
     opts = {
         "run": ["--out", "--duration", "--checkpoint-every", "--resume", "--quiet"],
         "theory": ["--out"],
         "study": ["--scenario", "--out", "--jobs", "--duration", "--grid", "--rows", "--dt", "--grading", "--columns"],
+        "size": ["--out", "--jobs", "--conditions", "--duration", "--service-factor"],
         "render": ["--times", "--out", "--fps", "--duration"],
         "validate": ["--scenario", "--run", "--torque-constant", "--calibrate", "--no-load-current", "--out"],
         "bogus": ["--x"],
@@ -172,7 +173,7 @@ def argvs(draw, tmp):
     argv = [cmd]
     if cmd == "study":
         argv.append(draw(st.sampled_from(["table2", "convergence", "nope"])))
-    if cmd in ("render", "validate") or (cmd in ("run", "theory") and draw(st.booleans())):
+    if cmd in ("render", "validate") or (cmd in ("run", "theory", "size") and draw(st.booleans())):
         argv.append(draw(st.sampled_from([str(tmp / "missing.toml"), str(tmp / "bad.toml"), str(tmp), "x.csv"])))
     for _ in range(draw(st.integers(0, 4))):
         opt = draw(st.sampled_from(opts))
@@ -201,7 +202,7 @@ def test_fuzzed_command_lines_run_or_are_refused(tmp_path, monkeypatch, capsys):
               suppress_health_check=[HealthCheck.too_slow])
     @given(argvs(tmp_path))
     def check(argv):
-        if "study" in argv[:1]:
+        if argv[0] in ("study", "size"):
             argv += ["--jobs", "1"]
         try:
             code = cli.main(argv)
