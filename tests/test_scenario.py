@@ -177,3 +177,21 @@ def test_report_rounds_to_the_digits_a_value_carries():
     assert rows["peak drive torque"] == "30.5 N m at t = 87.4 s, roof slope 12.4 deg"
     assert rows["simulated"] == "93.1 s in 79 s wall, time step 1.168 ms"
     assert rows["stop"].startswith("the quilt was wound up")
+
+
+@pytest.mark.parametrize("name", ["liaoshen_60x8", "type_80x10", "type_100x12"])
+def test_full_scale_templates_fit_their_roofs(name):
+    """Each template loads by name; its quilt covers the front roof's arc plus a little ground,
+    and its shaft's mass is the steel tube's: 7850 kg/m^3 x pi/4 (D^2 - d^2) x L."""
+    from quiltroll import geometry, presets
+
+    assert name in presets.templates()
+    sc = scenario.load(name)
+    prof = geometry.build_profile(sc.greenhouse)
+    assert prof.roof_length_m < sc.quilt.length_m <= prof.total_length_m
+    assert sc.quilt.length_m - prof.roof_length_m < 0.5
+    sh = sc.shaft
+    tube = 7850.0 * math.pi / 4 * (sh.diameter_m**2 - sh.inner_diameter_m**2) * sc.greenhouse.length_m
+    assert sh.mass_kg == pytest.approx(tube, rel=0.01)
+    assert sc.quilt.width_m == sc.greenhouse.length_m
+    assert 0.09 < float(sc.row_lengths_m.max()) < 0.11  # 10 cm fragments

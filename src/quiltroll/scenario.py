@@ -496,7 +496,11 @@ def _load(path, overrides):
     base_dir: Path = Path(".")
     conds = []
     if path is not None:
+        from quiltroll.presets import templates
+
         p = Path(path)
+        if not p.exists() and str(path) in templates():
+            p = Path(templates()[str(path)])
         try:
             text = p.read_text()
         except FileNotFoundError:
