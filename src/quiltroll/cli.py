@@ -367,11 +367,16 @@ def _study(args, stop) -> int:
                                   should_stop=stop)
     print(res.table.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
     print(f"{args.name} study: {len(res.results)} cases in {res.wall_s:.0f} s wall -> {res.report_path}")
-    if stop.requested is not None:
-        print(f"interrupted by {stop.requested.name}: cut short {', '.join(res.interrupted) or 'none'}; "
-              f"not run {', '.join(res.not_run) or 'none'}; the rest finished -> {out}", file=sys.stderr)
-        return stop.exit_code
-    return 0
+    return _sweep_exit(stop, res, out)
+
+
+def _sweep_exit(stop, res, out: Path) -> int:
+    """The exit code of a study or sizing; after a stop request, one line on what it cut short."""
+    if stop.requested is None:
+        return 0
+    print(f"interrupted by {stop.requested.name}: cut short {', '.join(res.interrupted) or 'none'}; "
+          f"not run {', '.join(res.not_run) or 'none'}; the rest finished -> {out}", file=sys.stderr)
+    return stop.exit_code
 
 
 def _cmd_size(args) -> int:
@@ -397,11 +402,7 @@ def _cmd_size(args) -> int:
                                 scheduler=args.scheduler, should_stop=stop, service_factor=args.service_factor)
     print(res.answer)
     print(f"sizing: {len(res.results)} condition(s) -> {out / 'report.md'}")
-    if stop.requested is not None:
-        print(f"interrupted by {stop.requested.name}: cut short {', '.join(res.interrupted) or 'none'}; "
-              f"not run {', '.join(res.not_run) or 'none'} -> {out}", file=sys.stderr)
-        return stop.exit_code
-    return 0
+    return _sweep_exit(stop, res, out)
 
 
 def main(argv: list[str] | None = None) -> int:
