@@ -57,13 +57,48 @@ def test_layouts_and_motors_by_hand(sized):
             assert 0.5 * r["motor_kW"] * 1e3 / w >= need
             smaller = [p for p in sizing.IEC_RATED_POWER_W if p < r["motor_kW"] * 1e3]
             assert not smaller or 0.5 * max(smaller) / w < need
-        # the brake holds 1.5 x the release's holding torque, shared by the motors
-        assert g.loc["two_ends", "brake_Nm"] == pytest.approx(1.5 * g.loc["two_ends", "holding_Nm"] / 2, rel=1e-5)
+        # the brake holds 1.5 x the larger of the steady release torque and the roll at rest
+        # (no rolling resistance), shared by the motors
+        held = max(g.loc["two_ends", "holding_Nm"], g.loc["two_ends", "static_holding_Nm"])
+        assert g.loc["two_ends", "brake_Nm"] == pytest.approx(1.5 * held / 2, rel=1e-5)
         assert g.loc["one_end", "stop"] == "released"
     snow, dry = (t[t.condition == c].iloc[0] for c in ("heavy_snow", "dry"))
     # 1.5 + 0.5 x 0.2 m x 100 kg/m^3 = 11.5 kg/m^2 against 1.5
     assert snow["areal_density_kg_m2"] == pytest.approx(11.5) and dry["areal_density_kg_m2"] == pytest.approx(1.5)
     assert snow["peak_1s_Nm"] > dry["peak_1s_Nm"]
+
+
+def test_static_holding_is_the_weight_moment_of_the_full_roll_at_the_ridge(sized):
+    """At rest the brake holds G r sin(a) (no rolling resistance). By hand, the full roll: 16.08 kg
+    shaft + 3 m x (1 - 0.25) m x 1.5 kg/m^2 of quilt = 19.455 kg on r = sqrt(0.033^2 + 0.75 x
+    0.015/pi) = 0.0683 m, where the slope is at least the ridge's 10 deg; no roll on the path is
+    heavier or larger, and no slope on it reaches 40 deg."""
+    t = pd.DataFrame(json.loads((sized / "sizing.json").read_text())["rows"])
+    static = t[t.condition == "dry"]["static_holding_Nm"].iloc[0]
+    w_r = 19.455 * 9.81 * math.sqrt(0.033**2 + 0.75 * 0.015 / math.pi)
+    assert w_r * math.sin(math.radians(10)) <= static <= w_r * math.sin(math.radians(40))
+    # and it is below the winding peak, which adds the rolling resistance
+    assert static < t[t.condition == "dry"]["theory_peak_Nm"].iloc[0]
+
+
+def test_release_holding_skips_the_reversal_transient():
+    """A release whose torque spikes while the drive reverses and then settles to a steady level:
+    the holding figure is the steady level, not the spike."""
+    import numpy as np
+
+    from quiltroll.run.summary import summarize_release
+
+    t = np.arange(0.0, 20.0, 0.1)
+    phase = (t >= 5.0).astype(float)
+    torque = np.where(t < 5.0, 10.0, 4.0)
+    torque[(t >= 5.0) & (t < 6.0)] = 25.0  # the reversal's spike
+    ch = {"t_s": t, "phase": phase, "torque_Nm": torque, "rolled_length_m": 10.0 - t * 0.1}
+    r = summarize_release(ch)
+    assert r["max_torque_Nm"] == 25.0 and r["holding_1s_Nm"] == pytest.approx(4.0)
+    assert r["steady_from_s"] > 6.0
+    # a run that stops inside the transient has no steady figure
+    cut = {k: v[t < 6.5] for k, v in ch.items()}
+    assert summarize_release(cut)["holding_1s_Nm"] is None
 
 
 @pytest.mark.parametrize("extra, argv, field", [

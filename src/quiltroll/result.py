@@ -95,6 +95,15 @@ class Result:
         return atomic.write_text(Path(out_dir) / "summary.json", json.dumps(self.summary, indent=2) + "\n")
 
 
+def smoothed(ch: dict[str, np.ndarray], window_s: float) -> np.ndarray:
+    """Centred moving mean of ``torque_Nm`` over ``window_s`` [s] (records evenly spaced)."""
+    t, tq = ch["t_s"], ch["torque_Nm"]
+    if len(t) < 2:
+        return tq.copy()
+    n = max(1, int(round(window_s / (t[1] - t[0]))))
+    return pd.Series(tq).rolling(n, center=True, min_periods=1).mean().to_numpy()
+
+
 def summarize(ch: dict[str, np.ndarray]) -> dict:
     """Peak load and deviation-from-theory figures of a run (keys carry units)."""
     tq = ch["torque_Nm"]

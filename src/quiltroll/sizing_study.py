@@ -47,6 +47,8 @@ def condition_row(sc: Scenario, cond: conditions.Condition, res: Result) -> dict
     k_fit = (validation.fit_k(ch["torque_Nm"][on], np.maximum(ch["rolled_length_m"][on], 0.0),
                               np.radians(ch["slope_deg"][on]), sc) if on.sum() > 2 else None)
     release = s.get("release", {})
+    # at rest the rolling resistance need not help the brake (it reverses with the motion): G r sin a
+    static = theory.theory_curve(sc.replace(theory={"rolling_resistance_k": 0.0}))
     return {
         "condition": cond.name,
         "areal_density_kg_m2": sc.quilt.areal_density_kg_m2,  # sc: the scenario under the condition
@@ -55,7 +57,9 @@ def condition_row(sc: Scenario, cond: conditions.Condition, res: Result) -> dict
         "peak_power_W": float(smooth.max()) * omega if len(smooth) else None,
         "theory_peak_Nm": s["max_theory_torque_Nm"],
         "k_fitted": k_fit,
-        "holding_Nm": release.get("max_torque_Nm") if release.get("started") else None,
+        "holding_Nm": release.get("holding_1s_Nm") if release.get("started") else None,
+        "static_holding_Nm": float(static["theory_torque_Nm"].max()),
+        "released": s["stop_reason"] == "released",
         "stop": s["stop_reason"],
     }
 
@@ -75,7 +79,8 @@ def layout_rows(sc: Scenario, cond_row: dict, service_factor: float) -> list[dic
         load = sizing.shaft_load(layout, torque, sc.greenhouse.length_m, sh.shear_modulus_Pa,
                                  section.polar_moment_m4, 0.5 * sh.diameter_m, sh.yield_strength_Pa)
         choice = sizing.select_motor(load.motor_torque_Nm, omega, mo.efficiency, service_factor)
-        holding = cond_row["holding_Nm"]
+        held = [h for h in (cond_row["holding_Nm"], cond_row["static_holding_Nm"]) if h is not None]
+        holding = max(held) if held else None
         motors = 2 if layout == "two_ends" else 1
         row.update({
             "motors": motors,
@@ -107,10 +112,12 @@ def answer(sc: Scenario, rows: list[dict]) -> str:
         if mine and all(r["shaft_safety_factor"] >= sh.min_safety_factor for r in mine):
             by_layout[lay] = max(mine, key=lambda r: (r["installed_kW"], r["motor_torque_Nm"]))
     if not by_layout:
+        unfinished = _unfinished(rows)
         worst = min(sized, key=lambda r: r["shaft_safety_factor"])
         return (f"No drive layout keeps the shaft's safety factor at {sh.min_safety_factor} in every condition: the "
                 f"least is {worst['shaft_safety_factor']:.2f} ({worst['condition']}, {worst['layout']}); a stronger "
-                f"shaft is needed.")
+                f"shaft is needed." + unfinished)
+    unfinished = _unfinished(rows)
     lay, gov = min(by_layout.items(), key=lambda kv: (kv[1]["installed_kW"], sizing.LAYOUTS.index(kv[0])))
     names = {"one_end": "one motor at one end", "middle": "one motor in the middle", "two_ends": "two-end drive"}
     brake = max((r["brake_Nm"] for r in sized if r["layout"] == lay and r["brake_Nm"] is not None), default=None)
@@ -121,7 +128,17 @@ def answer(sc: Scenario, rows: list[dict]) -> str:
             f"(least safety factor {min(r['shaft_safety_factor'] for r in sized if r['layout'] == lay):.1f}, "
             f"largest twist {max(r['shaft_twist_deg'] for r in sized if r['layout'] == lay):.2f} deg), brake "
             + (f"{brake:.0f} N m per motor" if brake is not None else "not sized (no release ran)")
-            + f", {lock}; governing case: {gov['condition']}, {names[lay]}.")
+            + f", {lock}; governing case: {gov['condition']}, {names[lay]}." + unfinished)
+
+
+def _unfinished(rows: list[dict]) -> str:
+    """A sentence naming the conditions whose roll-up and release did not run to the end (their
+    figures cover only the part that ran), or ''."""
+    cut = {r["condition"]: r["stop"] for r in rows if not r.get("released")}
+    if not cut:
+        return ""
+    return (" Not finished, so their figures cover only the part that ran: "
+            + "; ".join(f"{name}: {report.stop_words(why)}" for name, why in cut.items()) + ".")
 
 
 def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition], jobs: int = 1,
@@ -159,8 +176,9 @@ def _report(out, base, conds, rows, text, service_factor, stopped, not_run) -> N
             ("theory_peak_Nm", "theory peak [N m]", ".1f"), ("k_fitted", "fitted k", ".3f"),
             ("motor_torque_Nm", "per motor [N m]", ".1f"), ("motor_kW", "motor [kW]", "g"),
             ("motors", "motors", ""), ("shaft_safety_factor", "shaft safety", ".1f"),
-            ("shaft_twist_deg", "twist [deg]", ".2f"), ("holding_Nm", "holding [N m]", ".1f"),
-            ("brake_Nm", "brake per motor [N m]", ".1f")]
+            ("shaft_twist_deg", "twist [deg]", ".2f"), ("holding_Nm", "holding, moving [N m]", ".1f"),
+            ("static_holding_Nm", "holding, at rest [N m]", ".1f"),
+            ("brake_Nm", "brake per motor [N m]", ".1f"), ("stop", "run ended", "")]
     cut = studies._cut_short_text(stopped, not_run)
     figs = "\n\n".join(f"![{c.name}](torque_{c.name}.png)" for c in conds if any(r["condition"] == c.name for r in rows))
     report.write(out / "report.md", "Sizing", [

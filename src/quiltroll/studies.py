@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from quiltroll import atomic, plots, report, theory
+from quiltroll import atomic, plots, report, result, theory
 from quiltroll.presets.table2 import STUDIES, TABLE2
 from quiltroll.errors import ScenarioError
 from quiltroll.result import Result
@@ -172,12 +172,8 @@ def _run_on_dask(address: str, work: list, should_stop=None) -> list[Result | No
 
 
 def smoothed(ch: dict, window_s: float = SMOOTH_S) -> np.ndarray:
-    """Centred moving mean of ``torque_Nm`` over ``window_s`` [s]."""
-    t, tq = ch["t_s"], ch["torque_Nm"]
-    if len(t) < 2:
-        return tq.copy()
-    n = max(1, int(round(window_s / (t[1] - t[0]))))
-    return pd.Series(tq).rolling(n, center=True, min_periods=1).mean().to_numpy()
+    """Centred moving mean of ``torque_Nm`` over ``window_s`` [s] (:func:`quiltroll.result.smoothed`)."""
+    return result.smoothed(ch, window_s)
 
 
 def case_row(name: str, res: Result, start_s: float = 3.0) -> dict:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from quiltroll.drive import RAMP_S
-from quiltroll.result import summarize
+from quiltroll.result import smoothed, summarize
 
 IN_STEP_DEG = 0.5
 """Slope deviation [deg] under which the two shaft ends count as back in step."""
@@ -22,15 +22,28 @@ def roll_summary(channels: dict[str, np.ndarray], record_interval_s: float) -> d
     return summary
 
 
+RELEASE_SETTLE_S = 2.0
+"""Time [s] after the drive's reversal ramp (``2 RAMP_S``) that the release's steady part starts:
+the roll's reversal transient dies out within it (measured on the full-scale templates)."""
+
+
 def summarize_release(ch: dict[str, np.ndarray]) -> dict:
     """Torque figures of the release phase (drive reversed) [N m]. The torque (winding sense) stays
-    positive while the motor holds the roll's weight on the slope; its power is then negative."""
+    positive while the motor holds the roll's weight on the slope; its power is then negative.
+    ``holding_1s_Nm``: the largest 1 s mean of the torque in the steady part (from
+    ``steady_from_s``, after the reversal and :data:`RELEASE_SETTLE_S`), which a brake or a
+    self-locking gear must hold; None if the run ended before it."""
     rel = ch["phase"] == 1
     if not rel.any():
         return {"started": False}
     tq = ch["torque_Nm"][rel]
-    return {"started": True, "t_start_s": float(ch["t_s"][rel][0]), "min_torque_Nm": float(tq.min()),
+    t0 = float(ch["t_s"][rel][0])
+    steady_from = t0 + 2.0 * RAMP_S + RELEASE_SETTLE_S
+    steady = rel & (ch["t_s"] >= steady_from - 1e-9)
+    holding = float(smoothed({k: v[steady] for k, v in ch.items()}, 1.0).max()) if steady.sum() > 1 else None
+    return {"started": True, "t_start_s": t0, "min_torque_Nm": float(tq.min()),
             "max_torque_Nm": float(tq.max()), "mean_torque_Nm": float(tq.mean()),
+            "steady_from_s": steady_from, "holding_1s_Nm": holding,
             "final_rolled_length_m": float(ch["rolled_length_m"][rel][-1])}
 
 
