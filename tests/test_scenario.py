@@ -194,4 +194,7 @@ def test_full_scale_templates_fit_their_roofs(name):
     tube = 7850.0 * math.pi / 4 * (sh.diameter_m**2 - sh.inner_diameter_m**2) * sc.greenhouse.length_m
     assert sh.mass_kg == pytest.approx(tube, rel=0.01)
     assert sc.quilt.width_m == sc.greenhouse.length_m
-    assert 0.09 < float(sc.row_lengths_m.max()) < 0.11  # 10 cm fragments
+    # graded to the roll, floored at the thickness near the shaft, 5 cm on average
+    rows = sc.row_lengths_m
+    assert float(rows.min()) == pytest.approx(sc.quilt.thickness_m) and float(rows.max()) < 0.08
+    assert float(rows.mean()) == pytest.approx(0.05, rel=0.01)
