@@ -112,3 +112,23 @@ def test_bad_conditions_are_one_line_errors(tmp_path, capsys, extra, argv, field
     assert cli.main(["size", str(p), "--out", str(tmp_path / "o"), *argv]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"quiltroll: error: {field}") and "\n" not in err
+
+
+def test_answer_names_a_standard_tube_when_the_shaft_is_too_weak():
+    """The 60 m template's 76 x 4 mm tube under a 4470 N m 1 s peak. By hand: one motor must cover
+    1.5 x 4470 = 6705 N m at 16.8 deg/s through 50 %: 3.93 kW, a 4 kW motor (one end or middle);
+    two ends need 2 x 2.2 kW. From the middle each half carries 2235 N m, needing J / r >= 2235 /
+    67.84 MPa = 3.29e-5 m^3: DN80 88.9 x 4.0 (4.34e-5; the given tube has 3.1e-5). One end would
+    need J / r >= 6.59e-5: DN100, heavier. So: one 4 kW motor in the middle, DN80."""
+    from quiltroll import scenario, sizing_study
+
+    sc = scenario.load("liaoshen_60x8")
+    cond = {"condition": "snow", "areal_density_kg_m2": 7.4, "peak_Nm": 4600.0, "peak_1s_Nm": 4470.0,
+            "peak_power_W": 1310.0, "theory_peak_Nm": 3016.0, "k_fitted": 0.12, "holding_Nm": 3340.0,
+            "static_holding_Nm": 2650.0, "released": True, "stop": "released"}
+    rows = sizing_study.layout_rows(sc, cond, 1.5)
+    text = sizing_study.answer(sc, rows)
+    assert text.startswith("For this greenhouse: 1 x 4 kW motor (one motor in the middle)")
+    assert "shaft 88.9 x 4.0 mm" in text and "governing case: snow" in text
+    # the given tube falls short: torsion 2235 N m on J / r = 3.1e-5 m^3
+    assert min(r["shaft_safety_factor"] for r in rows) < 2.0

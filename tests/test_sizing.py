@@ -89,3 +89,20 @@ def test_shaft_torsion_by_numerical_statics(layout):
     # shear at the outer fibre and its von Mises safety against 235 MPa
     tau = torsion.max() * 0.038 / j
     assert got.safety_factor == pytest.approx(235e6 / (math.sqrt(3) * tau), rel=1e-9)
+
+
+def test_tube_selection_by_hand():
+    """4000 N m into one end of a tube of yield 235 MPa at safety factor 2: von Mises sqrt(3) tau,
+    so tau <= 235e6 / (2 sqrt 3) = 67.84 MPa and J / r >= 4000 / 67.84e6 = 5.896e-5 m^3. By hand,
+    J / r of DN65 76.1 x 3.6 is 2.839e-5, DN80 88.9 x 4.0 4.336e-5, DN100 114.3 x 4.5 8.20e-5 m^3:
+    DN100. From the middle each half carries 2000 N m (2.948e-5 needed): DN80."""
+    one = sizing.select_tube("one_end", 4000.0, 60.0, 79.3e9, 235e6, 2.0)
+    mid = sizing.select_tube("middle", 4000.0, 60.0, 79.3e9, 235e6, 2.0)
+    assert (one.d_out_m, one.wall_m) == (0.1143, 0.0045)
+    assert (mid.d_out_m, mid.wall_m) == (0.0889, 0.0040)
+    # the safety factor it reaches: 235e6 / (sqrt 3 x 4000 / 8.20e-5)
+    assert one.load.safety_factor == pytest.approx(235e6 / (math.sqrt(3) * 4000 / 8.20e-5), rel=2e-3)
+    # 114.3 x 4.5 mm of steel: 7850 x pi x (0.1143^2 - 0.1053^2) / 4 = 12.19 kg/m
+    assert one.mass_kg_m == pytest.approx(12.19, rel=1e-3)
+    # nothing in the series holds 100 kN m
+    assert sizing.select_tube("one_end", 1e5, 60.0, 79.3e9, 235e6, 2.0) is None

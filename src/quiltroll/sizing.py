@@ -1,6 +1,6 @@
 """Machine sizing arithmetic (no MuJoCo): the standard motor for a torque, the gearbox, a worm
-gear's self-locking, the brake's holding torque. First part of issue 13 (``quiltroll size`` will
-feed it the simulated torques of each condition and layout).
+gear's self-locking, the brake's holding torque, the shaft tube. ``quiltroll size``
+(:mod:`quiltroll.sizing_study`) feeds it the simulated torques of each condition and layout.
 """
 
 from __future__ import annotations
@@ -130,3 +130,38 @@ def shaft_load(layout: str, torque_Nm: float, length_m: float, shear_modulus_Pa:
     shear = carried * outer_radius_m / polar_moment_m4
     vm = math.sqrt(3.0) * shear
     return ShaftLoad(layout, motor, carried, twist, shear, yield_Pa / vm if vm > 0 else math.inf)
+
+
+EN10255_MEDIUM_M: tuple[tuple[float, float], ...] = (
+    (0.0483, 0.0032), (0.0603, 0.0036), (0.0761, 0.0036), (0.0889, 0.0040), (0.1143, 0.0045),
+    (0.1397, 0.0050), (0.1651, 0.0050),
+)
+"""Standard steel tubes for the shaft, (outer diameter, wall) [m]: EN 10255 (ISO 65) medium
+series, DN40 to DN150 (the welded pipe that rolling machines are built from; GB/T 3091 lists
+the same outer diameters)."""
+
+
+@dataclass(frozen=True)
+class TubeChoice:
+    """The lightest standard tube whose torsion keeps a safety factor: ``d_out_m``, ``wall_m``
+    [m], ``load`` its :class:`ShaftLoad`, ``mass_kg_m`` its mass per length at 7850 kg/m^3."""
+
+    d_out_m: float
+    wall_m: float
+    load: ShaftLoad
+    mass_kg_m: float
+
+
+def select_tube(layout: str, torque_Nm: float, length_m: float, shear_modulus_Pa: float, yield_Pa: float,
+                min_safety_factor: float, series_m=EN10255_MEDIUM_M) -> TubeChoice | None:
+    """The smallest tube of ``series_m`` (outer diameter, wall) whose :func:`shaft_load` under
+    ``torque_Nm`` in ``layout`` has a safety factor of at least ``min_safety_factor``; None if
+    none has. The quilt's torque is taken as given: a heavier tube adds its own weight's share
+    (rerun with the tube to confirm)."""
+    for d_out, wall in sorted(series_m):
+        d_in = d_out - 2.0 * wall
+        j = math.pi * (d_out**4 - d_in**4) / 32.0
+        load = shaft_load(layout, torque_Nm, length_m, shear_modulus_Pa, j, 0.5 * d_out, yield_Pa)
+        if load.safety_factor >= min_safety_factor:
+            return TubeChoice(d_out, wall, load, 7850.0 * math.pi * (d_out**2 - d_in**2) / 4.0)
+    return None

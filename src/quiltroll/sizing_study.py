@@ -100,35 +100,53 @@ def layout_rows(sc: Scenario, cond_row: dict, service_factor: float) -> list[dic
 
 
 def answer(sc: Scenario, rows: list[dict]) -> str:
-    """The opening paragraph: the layout that needs the least installed power with the shaft safe
-    in every condition, its motor, gear ratio, shaft and brake, and the condition that governs."""
+    """The opening paragraph: the layout that needs the least installed power, its motor, gear
+    ratio, shaft and brake, and the condition that governs. A layout whose shaft falls short of
+    ``shaft.min_safety_factor`` in some condition gets the lightest standard tube that does not
+    (:func:`quiltroll.sizing.select_tube`); at equal power a layout that keeps the given shaft wins."""
     sh = sc.shaft
     sized = [r for r in rows if r.get("installed_kW") is not None]
     if not sized:
-        return "No condition ran past its start-up: nothing to size."
-    by_layout = {}
+        return "No condition ran past its start-up: nothing to size." + _unfinished(rows)
+    plans = {}
     for lay in sizing.LAYOUTS:
         mine = [r for r in sized if r["layout"] == lay]
-        if mine and all(r["shaft_safety_factor"] >= sh.min_safety_factor for r in mine):
-            by_layout[lay] = max(mine, key=lambda r: (r["installed_kW"], r["motor_torque_Nm"]))
-    if not by_layout:
-        unfinished = _unfinished(rows)
+        if not mine:
+            continue
+        tube = None
+        if min(r["shaft_safety_factor"] for r in mine) < sh.min_safety_factor:
+            tube = sizing.select_tube(lay, max(r["peak_1s_Nm"] for r in mine), sc.greenhouse.length_m,
+                                      sh.shear_modulus_Pa, sh.yield_strength_Pa, sh.min_safety_factor)
+            if tube is None:
+                continue
+        plans[lay] = (max(mine, key=lambda r: (r["installed_kW"], r["motor_torque_Nm"])), mine, tube)
+    if not plans:
         worst = min(sized, key=lambda r: r["shaft_safety_factor"])
-        return (f"No drive layout keeps the shaft's safety factor at {sh.min_safety_factor} in every condition: the "
-                f"least is {worst['shaft_safety_factor']:.2f} ({worst['condition']}, {worst['layout']}); a stronger "
-                f"shaft is needed." + unfinished)
-    unfinished = _unfinished(rows)
-    lay, gov = min(by_layout.items(), key=lambda kv: (kv[1]["installed_kW"], sizing.LAYOUTS.index(kv[0])))
+        return (f"No drive layout keeps the shaft's safety factor at {sh.min_safety_factor:g}, not even on the "
+                f"largest standard tube: the given shaft reaches {worst['shaft_safety_factor']:.2f} "
+                f"({worst['condition']}, {worst['layout']})." + _unfinished(rows))
+    lay = min(plans, key=lambda k: (plans[k][0]["installed_kW"], plans[k][2] is not None,
+                                    plans[k][2].mass_kg_m if plans[k][2] else 0.0, sizing.LAYOUTS.index(k)))
+    gov, mine, tube = plans[lay]
     names = {"one_end": "one motor at one end", "middle": "one motor in the middle", "two_ends": "two-end drive"}
-    brake = max((r["brake_Nm"] for r in sized if r["layout"] == lay and r["brake_Nm"] is not None), default=None)
+    brake = max((r["brake_Nm"] for r in mine if r["brake_Nm"] is not None), default=None)
     lock = "self-locking gear (efficiency <= 50 %)" if gov["self_locking"] else "gear not self-locking"
+    given = f"{sh.diameter_m * 1e3:.0f} x {(sh.diameter_m - sh.inner_diameter_m) * 500:.1f} mm"
+    if tube is None:
+        shaft = (f"shaft {given} (least safety factor {min(r['shaft_safety_factor'] for r in mine):.1f}, "
+                 f"largest twist {max(r['shaft_twist_deg'] for r in mine):.2f} deg)")
+    else:
+        weak = min(mine, key=lambda r: r["shaft_safety_factor"])
+        extra = (tube.mass_kg_m * sc.greenhouse.length_m - sh.mass_kg)
+        shaft = (f"shaft {tube.d_out_m * 1e3:.1f} x {tube.wall_m * 1e3:.1f} mm (EN 10255 tube; safety factor "
+                 f"{tube.load.safety_factor:.1f}, twist {math.degrees(tube.load.twist_rad):.2f} deg; the given "
+                 f"{given} reaches only {weak['shaft_safety_factor']:.2f} under {weak['condition']}; the new tube's "
+                 f"{extra:+.0f} kg is not in the simulated torque: rerun with it to confirm)")
     return (f"For this greenhouse: {gov['motors']} x {gov['motor_kW']:g} kW motor{'s' if gov['motors'] > 1 else ''} "
             f"({names[lay]}), gear ratio {gov['gear_ratio']:g} ({gov['motor_speed_rpm']:.0f} r/min at the motor), "
-            f"shaft {sh.diameter_m * 1e3:.0f} x {(sh.diameter_m - sh.inner_diameter_m) * 500:.1f} mm "
-            f"(least safety factor {min(r['shaft_safety_factor'] for r in sized if r['layout'] == lay):.1f}, "
-            f"largest twist {max(r['shaft_twist_deg'] for r in sized if r['layout'] == lay):.2f} deg), brake "
+            f"{shaft}, brake "
             + (f"{brake:.0f} N m per motor" if brake is not None else "not sized (no release ran)")
-            + f", {lock}; governing case: {gov['condition']}, {names[lay]}." + unfinished)
+            + f", {lock}; governing case: {gov['condition']}, {names[lay]}." + _unfinished(rows))
 
 
 def _unfinished(rows: list[dict]) -> str:

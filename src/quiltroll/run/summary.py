@@ -23,8 +23,9 @@ def roll_summary(channels: dict[str, np.ndarray], record_interval_s: float) -> d
 
 
 RELEASE_SETTLE_S = 2.0
-"""Time [s] after the drive's reversal ramp (``2 RAMP_S``) that the release's steady part starts:
-the roll's reversal transient dies out within it (measured on the full-scale templates)."""
+"""Time [s] after the drive's reversal ramp (``2 RAMP_S``) that the release's steady part starts.
+The reversal transient lies within it: on the 60 m template with the 1:5 preset's soft servo it
+decayed over 3 s from the reversal; with the template's own stiff servo there was none."""
 
 
 def summarize_release(ch: dict[str, np.ndarray]) -> dict:
