@@ -105,6 +105,7 @@ def test_release_holding_skips_the_reversal_transient():
     ("[conditions.deep]\nkind = \"snow\"\nsnow_depth_m = -1\n", [], "conditions.deep.snow_depth_m"),
     ("[conditions.x]\nkind = \"hail\"\n", [], "conditions.x.kind"),
     ("", ["--conditions", "dry,tornado"], "--conditions"),
+    ("", ["--layouts", "middle,three_ends"], "--layouts"),
 ])
 def test_bad_conditions_are_one_line_errors(tmp_path, capsys, extra, argv, field):
     p = tmp_path / "s.toml"
@@ -132,3 +133,8 @@ def test_answer_names_a_standard_tube_when_the_shaft_is_too_weak():
     assert "shaft 88.9 x 4.0 mm" in text and "governing case: snow" in text
     # the given tube falls short: torsion 2235 N m on J / r = 3.1e-5 m^3
     assert min(r["shaft_safety_factor"] for r in rows) < 2.0
+    # a machine builder who makes only two-end drives: 2 x 2.2 kW, the same DN80 (same torsion)
+    two = sizing_study.layout_rows(sc, cond, 1.5, layouts=("two_ends",))
+    assert [r["layout"] for r in two] == ["two_ends"]
+    assert sizing_study.answer(sc, two).startswith("For this greenhouse: 2 x 2.2 kW motors (two-end drive)")
+    assert "shaft 88.9 x 4.0 mm" in sizing_study.answer(sc, two)

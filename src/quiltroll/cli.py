@@ -122,6 +122,8 @@ def _parser() -> argparse.ArgumentParser:
     sz.add_argument("--scheduler", metavar="ADDRESS", help="run the conditions on a Dask cluster instead of --jobs")
     sz.add_argument("--conditions", type=_name_list,
                     help="conditions to run, comma-separated (default: the scenario's, else dry,wet,snow,icy)")
+    sz.add_argument("--layouts", type=_name_list,
+                    help="drive layouts to size, comma-separated (default: one_end,middle,two_ends)")
     sz.add_argument("--duration", type=_positive, help="simulated time per condition [s] (default: wound and released)")
     sz.add_argument("--service-factor", type=_positive, default=1.5,
                     help="factor on the 1 s peak torque for the motor and the brake (default 1.5)")
@@ -380,7 +382,7 @@ def _sweep_exit(stop, res, out: Path) -> int:
 
 
 def _cmd_size(args) -> int:
-    from quiltroll import conditions, scenario, sizing_study
+    from quiltroll import conditions, scenario, sizing, sizing_study
     from quiltroll.interrupt import StopRequest
 
     base, conds = scenario.load_conditions(args.scenario)
@@ -392,6 +394,10 @@ def _cmd_size(args) -> int:
             raise ScenarioError("--conditions", f"must name conditions of the scenario or of "
                                                 f"{', '.join(conditions.KINDS)}; got {', '.join(bad)}")
         known = {n: pool[n] for n in args.conditions}
+    layouts = tuple(args.layouts or sizing.LAYOUTS)
+    bad = [n for n in layouts if n not in sizing.LAYOUTS]
+    if bad:
+        raise ScenarioError("--layouts", f"must name layouts of {', '.join(sizing.LAYOUTS)}; got {', '.join(bad)}")
     out = Path(args.out or "runs/size")
     if out.exists() and not out.is_dir():
         raise ScenarioError("--out", f"must be a folder (new or existing); {out} is a file")
@@ -399,7 +405,8 @@ def _cmd_size(args) -> int:
         conditions.apply(base, c)
     with StopRequest() as stop:
         res = sizing_study.size(out, base, list(known.values()), jobs=args.jobs, duration_s=args.duration,
-                                scheduler=args.scheduler, should_stop=stop, service_factor=args.service_factor)
+                                scheduler=args.scheduler, should_stop=stop, service_factor=args.service_factor,
+                                layouts=layouts)
     print(res.answer)
     print(f"sizing: {len(res.results)} condition(s) -> {out / 'report.md'}")
     return _sweep_exit(stop, res, out)

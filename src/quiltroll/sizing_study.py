@@ -64,13 +64,15 @@ def condition_row(sc: Scenario, cond: conditions.Condition, res: Result) -> dict
     }
 
 
-def layout_rows(sc: Scenario, cond_row: dict, service_factor: float) -> list[dict]:
-    """One row per drive layout for a condition: the motor each one needs, the shaft, the brake."""
+def layout_rows(sc: Scenario, cond_row: dict, service_factor: float,
+                layouts: tuple[str, ...] = sizing.LAYOUTS) -> list[dict]:
+    """One row per drive layout of ``layouts`` for a condition: the motor each one needs, the
+    shaft, the brake."""
     sh, mo = sc.shaft, sc.motor
     omega = math.radians(sc.drive.speed_deg_s)
     section = TubeSection(sh.diameter_m, sh.inner_diameter_m)
     rows = []
-    for layout in sizing.LAYOUTS:
+    for layout in layouts:
         torque = cond_row["peak_1s_Nm"]
         row = dict(cond_row, layout=layout)
         if torque is None:
@@ -161,7 +163,7 @@ def _unfinished(rows: list[dict]) -> str:
 
 def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition], jobs: int = 1,
          duration_s: float | None = None, scheduler: str | None = None, should_stop=None,
-         service_factor: float = sizing.SERVICE_FACTOR) -> SizingResult:
+         service_factor: float = sizing.SERVICE_FACTOR, layouts: tuple[str, ...] = sizing.LAYOUTS) -> SizingResult:
     """Simulate ``base`` under each condition (roll-up, then release), size it for each layout and
     write ``sizing.csv``, ``sizing.json``, ``report.md`` and one torque figure per condition into
     ``out_dir`` (each condition's run in ``out_dir/NAME/``)."""
@@ -177,13 +179,13 @@ def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition],
         res.save(out / c.name)
         plots.save(plots.torque_figure(res.channels, title=f"{c.name}: drive torque",
                                        theory=theory.theory_curve(scs[c.name])), out / f"torque_{c.name}.png")
-        rows += layout_rows(scs[c.name], condition_row(scs[c.name], c, res), service_factor)
+        rows += layout_rows(scs[c.name], condition_row(scs[c.name], c, res), service_factor, layouts)
     text = answer(base, rows)
     with atomic.replacing(out / "sizing.csv") as tmp:
         pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.6g")
-    atomic.write_text(out / "sizing.json", json.dumps({"answer": text, "service_factor": service_factor,
-                                                       "conditions": [asdict(c) for c in conds], "rows": rows,
-                                                       "interrupted": stopped, "not_run": not_run}, indent=2) + "\n")
+    info = {"answer": text, "service_factor": service_factor, "conditions": [asdict(c) for c in conds],
+            "layouts": list(layouts), "rows": rows, "interrupted": stopped, "not_run": not_run}
+    atomic.write_text(out / "sizing.json", json.dumps(info, indent=2) + "\n")
     _report(out, base, conds, rows, text, service_factor, stopped, not_run)
     return SizingResult(rows, text, results, stopped, not_run)
 
