@@ -8,6 +8,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from quiltroll.machine import TubeSection
+
 IEC_RATED_POWER_W: tuple[float, ...] = (
     60.0, 90.0, 120.0, 180.0, 250.0, 370.0, 550.0, 750.0, 1100.0, 1500.0, 2200.0, 3000.0, 4000.0,
     5500.0, 7500.0, 11000.0, 15000.0, 18500.0, 22000.0, 30000.0, 37000.0, 45000.0, 55000.0, 75000.0,
@@ -132,6 +134,9 @@ def shaft_load(layout: str, torque_Nm: float, length_m: float, shear_modulus_Pa:
     return ShaftLoad(layout, motor, carried, twist, shear, yield_Pa / vm if vm > 0 else math.inf)
 
 
+STEEL_DENSITY_KG_M3 = 7850.0
+"""Density of structural steel [kg/m^3] (EN 10025), for a suggested tube's mass."""
+
 EN10255_MEDIUM_M: tuple[tuple[float, float], ...] = (
     (0.0483, 0.0032), (0.0603, 0.0036), (0.0761, 0.0036), (0.0889, 0.0040), (0.1143, 0.0045),
     (0.1397, 0.0050), (0.1651, 0.0050),
@@ -144,7 +149,7 @@ the same outer diameters)."""
 @dataclass(frozen=True)
 class TubeChoice:
     """The lightest standard tube whose torsion keeps a safety factor: ``d_out_m``, ``wall_m``
-    [m], ``load`` its :class:`ShaftLoad`, ``mass_kg_m`` its mass per length at 7850 kg/m^3."""
+    [m], ``load`` its :class:`ShaftLoad`, ``mass_kg_m`` its mass per length [kg/m]."""
 
     d_out_m: float
     wall_m: float
@@ -159,9 +164,8 @@ def select_tube(layout: str, torque_Nm: float, length_m: float, shear_modulus_Pa
     none has. The quilt's torque is taken as given: a heavier tube adds its own weight's share
     (rerun with the tube to confirm)."""
     for d_out, wall in sorted(series_m):
-        d_in = d_out - 2.0 * wall
-        j = math.pi * (d_out**4 - d_in**4) / 32.0
-        load = shaft_load(layout, torque_Nm, length_m, shear_modulus_Pa, j, 0.5 * d_out, yield_Pa)
+        tube = TubeSection(d_out, d_out - 2.0 * wall)
+        load = shaft_load(layout, torque_Nm, length_m, shear_modulus_Pa, tube.polar_moment_m4, 0.5 * d_out, yield_Pa)
         if load.safety_factor >= min_safety_factor:
-            return TubeChoice(d_out, wall, load, 7850.0 * math.pi * (d_out**2 - d_in**2) / 4.0)
+            return TubeChoice(d_out, wall, load, STEEL_DENSITY_KG_M3 * tube.area_m2)
     return None
