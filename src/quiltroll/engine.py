@@ -87,9 +87,10 @@ class Run:
         self.stop_reason = "duration"
         while st.steps < self.n_steps:
             st.step()
-            if st.steps % self.n_rec and st.steps != self.n_steps:
+            bad = stops.went_bad(st.d)
+            if st.steps % self.n_rec and st.steps != self.n_steps and not bad:
                 continue
-            if checkpoint is not None and st.steps % self.n_rec:
+            if checkpoint is not None and st.steps % self.n_rec and not bad:
                 # the last step, off the record grid: a resumed run goes on from before this
                 # record, as if it had never been taken (the same records as one long run)
                 checkpoint.save(self, off_grid=True)

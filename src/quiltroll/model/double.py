@@ -86,7 +86,13 @@ def _add_double_machine(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile,
             body.add_site(name="end_right", pos=[seg, 0, 0], size=[0.005, 0, 0])
             ends["right"] = (body, [seg, 0.0, 0.0])
         _tube_inertial(body, sc, seg, sh.mass_kg / n, [0.5 * seg, 0.0, 0.0])
-        body.add_geom(name=f"shaft_geom_{i:02d}", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+        # capsules, not cylinders: neighbouring segments' round ends overlap at each junction, so
+        # the tube is smooth there however it bends. At a cylinder's flat end and rim the
+        # neighbouring column's fragments got spurious contacts from the convex collider (one
+        # 106 mm deep along the radius, others with an axial normal against the tie) that kicked
+        # the quilt's hinges to 1400 rad/s in one step: the full-scale double layout's
+        # divergences (docs/machine.md). Box-capsule collisions are also MuJoCo's analytic ones.
+        body.add_geom(name=f"shaft_geom_{i:02d}", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
                       size=[sh.radius_m, 0.5 * seg, 0], pos=[0.5 * seg, 0, 0], quat=quat_x, mass=0.0,
                       contype=_SHAFT, conaffinity=_WORLD | _EVEN | _ODD, priority=1,
                       friction=[sc.contact.friction_shaft, 0.005, 0.0001], solref=solref,
