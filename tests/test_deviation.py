@@ -156,3 +156,19 @@ def test_halved_at_reads_when_the_correction_halves_the_skew():
     # halved early, then back above half: from when it stays halved
     back = {"t_s": t, "skew_deg": np.where((t > 9) & (t < 12), -0.08, -0.01)}
     assert deviation_study.halved_at_s(off, back) == 12.0
+
+
+@pytest.mark.slow
+def test_full_scale_mismatch_runs_past_where_cylinder_segments_diverged():
+    """The 60 m double layout with the 2 % speed mismatch at the automatic 2 ms step. With
+    cylinder segments it diverged at 16.7 s: at a junction the convex collider gave a fragment of
+    the neighbouring column a contact 106 mm deep, which kicked the quilt's hinges to 1400 rad/s
+    in one step. The capsules are smooth there: 20 s without a bad state, every contact shallower
+    than the felt's thickness (30 mm)."""
+    sc = scenario.load(EXAMPLES / "deviation_mismatch.toml")
+    assert sc.numerics.timestep_s == "auto"
+    res = engine.simulate(sc, duration_s=20.0)
+    assert res.summary["stable"], res.summary["stop_reason"]
+    assert res.summary["sim_s"] == pytest.approx(20.0)
+    assert res.summary["dt_s"] == pytest.approx(0.002)
+    assert np.max(res.channels["max_penetration_m"]) < sc.quilt.thickness_m

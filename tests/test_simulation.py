@@ -172,6 +172,18 @@ def test_user_timestep_beyond_limit_warns_and_divergence_keeps_partial_results(t
     assert "diverged" in capsys.readouterr().err
 
 
+def test_a_divergence_stops_the_run_at_its_step_not_at_the_next_record():
+    # the same blow-up (within 0.05 s) with records every 0.5 s: the run stops at the step MuJoCo
+    # flagged, not 0.5 s later after stepping non-finite positions through the colliders (the
+    # full-scale double layout segfaulted so)
+    sc = _roof_only(columns=3, youngs_modulus_Pa=3.2e8).replace(numerics={"timestep_s": 0.002,
+                                                                        "max_penetration_m": 1.0,
+                                                                        "record_interval_s": 0.5})
+    res = engine.simulate(sc, duration_s=5.0)
+    assert res.summary["stop_reason"].startswith("diverged: bad")
+    assert res.summary["sim_s"] < 0.1 and len(res.channels["t_s"]) == 0
+
+
 def test_short_quilt_on_gentle_slope_does_not_sink_into_roof():
     # regression: with a cylinder roof and MuJoCo's native CCD the lowest fragment sank 11 mm into
     # the roof within 0.1 s for a 1.0 m quilt (roll on a 31 deg slope); the convex hull roof holds

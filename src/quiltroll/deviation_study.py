@@ -25,8 +25,10 @@ CAUSES: dict[str, tuple[str, dict]] = {
     "none": ("uniform quilt, equal motors (the reference)", {}),
     "thickness": ("quilt 10 % thicker at the left end and 10 % thinner at the right",
                   {"quilt": {"thickness_gradient": 0.2}}),
+    # the crooked quilt at a 1 ms step: at the automatic 2 ms its columns yawed on the skewed
+    # shaft by up to 0.7 deg and the run diverged within 5 s (docs/machine.md)
     "length": ("quilt hung 10 cm lower at the left end than at the right",
-               {"quilt": {"length_difference_m": 0.1}}),
+               {"quilt": {"length_difference_m": 0.1}, "numerics": {"timestep_s": 0.001}}),
     "patch": ("wet snow of 5 kg/m^2 on the left 15 m of the quilt",
               {"quilt": {"patch_load_kg_m2": 5.0, "patch_from_m": 0.0, "patch_to_m": 15.0}}),
     "mismatch": ("left motor 1 % fast, right 1 % slow", {"drive": {"speed_mismatch": 0.02}}),
