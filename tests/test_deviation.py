@@ -117,6 +117,22 @@ def test_the_correction_speeds_the_lagging_end_and_reduces_the_skew(tmp_path):
     assert table.loc["length", "skew_deg_30s"] is None  # the runs ended before 30 s: not read
 
 
+def test_the_twist_limit_stops_the_correction_winding_the_tube_further():
+    """The crooked quilt on the soft tube: the correction twists it to -6.4 deg in 2 s. With
+    ``control.max_twist_deg`` = 1 it is held at zero from 1 deg on, and the twist stops within
+    0.5 deg past the limit (measured -1.2 deg: what the last detection period and the quilt add);
+    the skew is then barely reduced (-1.84 against -1.86 deg without correction)."""
+    pi = {"control": {"enabled": True}}
+    free = engine.simulate(small(SOFT, {"quilt": {"length_difference_m": 0.1}}, pi), duration_s=2.0).channels
+    held = engine.simulate(small(SOFT, {"quilt": {"length_difference_m": 0.1}}, pi,
+                                 {"control": {"enabled": True, "max_twist_deg": 1.0}}), duration_s=2.0).channels
+    off = engine.simulate(small(SOFT, {"quilt": {"length_difference_m": 0.1}}), duration_s=2.0).channels
+    assert free["twist_deg"].min() < -4.0
+    assert held["twist_deg"].min() > -1.5
+    assert np.any(held["correction"] == 0.0) and np.any(held["correction"] < 0.0)
+    assert abs(held["skew_deg"][-1]) < abs(off["skew_deg"][-1])
+
+
 def test_study_refuses_a_single_layout(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "quiltroll", "study", "deviation", "--out", str(tmp_path / "x")],
                           capture_output=True, text=True)
@@ -135,7 +151,7 @@ def test_study_refuses_an_unknown_cause(tmp_path):
 def test_each_cause_example_is_the_base_plus_its_cause(cause):
     """examples/deviation_CAUSE.toml is examples/fullscale_double.toml with the study's overlay."""
     example = scenario.load(EXAMPLES / f"deviation_{cause}.toml")
-    study_case = scenario.load(EXAMPLES / "fullscale_double.toml").replace(**deviation_study.CAUSES[cause][1])
+    study_case = deviation_study.cases(scenario.load(EXAMPLES / "fullscale_double.toml"), (cause,))[cause]
     assert example.to_dict() == study_case.to_dict()
     text = (EXAMPLES / f"deviation_{cause}.toml").read_text()
     assert tomllib.loads(text)  # plain TOML, runnable on its own

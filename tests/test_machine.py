@@ -81,6 +81,19 @@ def test_sync_controller_sign_limit_and_antiwindup():
     assert c.update(-0.01, 0.1) < 0
 
 
+def test_sync_controller_twist_limit_holds_only_a_correction_that_twists_further():
+    c = machine.SyncController(kp_per_m=2.0, ki_per_m_s=0.5, max_correction=0.3, max_twist_rad=0.1)
+    # left leads: the correction (positive: right faster) would add to a positive twist at the limit
+    assert c.update(0.01, 0.1, twist_rad=0.1) == 0.0
+    assert c.integral_m_s == 0.0
+    # the same correction may untwist a negative twist past the limit, and acts below the limit
+    assert c.update(0.01, 0.1, twist_rad=-0.2) == pytest.approx(2.0 * 0.01 + 0.5 * 0.001)
+    assert c.update(0.01, 0.1, twist_rad=0.05) == pytest.approx(2.0 * 0.01 + 0.5 * 0.002)
+    # no limit: the twist is not read
+    free = machine.SyncController(kp_per_m=2.0, ki_per_m_s=0.5, max_correction=0.3)
+    assert free.update(0.01, 0.1, twist_rad=10.0) == pytest.approx(2.0 * 0.01 + 0.5 * 0.001)
+
+
 def test_column_scales_of_a_non_uniform_quilt(default_scenario):
     q = default_scenario.replace(quilt={"columns": 4, "thickness_gradient": 0.2}).quilt
     h, rho = column_scales(q)

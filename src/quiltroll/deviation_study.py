@@ -19,16 +19,15 @@ import pandas as pd
 
 from quiltroll import atomic, plots, report, studies
 from quiltroll.result import Result
-from quiltroll.scenario import Scenario
+from quiltroll.model import build
+from quiltroll.scenario import AUTO, Scenario
 
 CAUSES: dict[str, tuple[str, dict]] = {
     "none": ("uniform quilt, equal motors (the reference)", {}),
     "thickness": ("quilt 10 % thicker at the left end and 10 % thinner at the right",
                   {"quilt": {"thickness_gradient": 0.2}}),
-    # the crooked quilt at a 1 ms step: at the automatic 2 ms its columns yawed on the skewed
-    # shaft by up to 0.7 deg and the run diverged within 5 s (docs/machine.md)
     "length": ("quilt hung 10 cm lower at the left end than at the right",
-               {"quilt": {"length_difference_m": 0.1}, "numerics": {"timestep_s": 0.001}}),
+               {"quilt": {"length_difference_m": 0.1}}),
     "patch": ("wet snow of 5 kg/m^2 on the left 15 m of the quilt",
               {"quilt": {"patch_load_kg_m2": 5.0, "patch_from_m": 0.0, "patch_to_m": 15.0}}),
     "mismatch": ("left motor 1 % fast, right 1 % slow", {"drive": {"speed_mismatch": 0.02}}),
@@ -41,12 +40,23 @@ AT_S = (30.0, 60.0)
 
 DEFAULT_DURATION_S = 60.0
 
+MAX_STEP_S = {"length": 1.0e-3}
+"""Cause -> the largest time step [s] its runs take. The crooked quilt at the 60 m base's
+automatic 2 ms: its 10 m columns yawed on the skewed shaft by up to 0.7 deg and the run diverged
+within 5 s; at 1 ms it ran (docs/machine.md)."""
+
 
 def cases(base: Scenario, causes: tuple[str, ...]) -> dict[str, Scenario]:
-    """Each cause without (``CAUSE``) and with (``CAUSE+pi``) the correction."""
+    """Each cause without (``CAUSE``) and with (``CAUSE+pi``) the correction, at no larger a time
+    step than :data:`MAX_STEP_S` gives the cause."""
     out = {}
     for cause in causes:
         sc = base.replace(**CAUSES[cause][1])
+        if cause in MAX_STEP_S:
+            dt = sc.numerics.timestep_s
+            dt = build(sc).model.opt.timestep if dt == AUTO else float(dt)
+            if dt > MAX_STEP_S[cause]:
+                sc = sc.replace(numerics={"timestep_s": MAX_STEP_S[cause]})
         out[cause] = sc.replace(control={"enabled": False})
         out[f"{cause}+pi"] = sc.replace(control={"enabled": True})
     return out

@@ -93,17 +93,22 @@ class SyncController:
     from the ridge: positive when the left end leads. The returned correction ``c`` (fraction of
     the set speed, limited to ``+-max_correction``) slows the leader: left command
     ``x (1 - c/2)``, right ``x (1 + c/2)``. Anti-windup: the integral stops growing while the
-    output is limited.
+    output is limited. ``max_twist_rad`` > 0: while the tube's twist ``twist_rad`` (the right end's
+    winding angle less the left's) is at or past it, a correction that would twist it further (a
+    positive one, the right end faster, for a positive twist) is held at zero, the integral with it.
     """
 
     kp_per_m: float
     ki_per_m_s: float
     max_correction: float
+    max_twist_rad: float = 0.0
     integral_m_s: float = field(default=0.0)
 
-    def update(self, deviation_m: float, dt_s: float) -> float:
+    def update(self, deviation_m: float, dt_s: float, twist_rad: float = 0.0) -> float:
         trial = self.integral_m_s + deviation_m * dt_s
         c = self.kp_per_m * deviation_m + self.ki_per_m_s * trial
+        if 0.0 < self.max_twist_rad <= abs(twist_rad) and c * twist_rad > 0.0:
+            return 0.0
         if abs(c) <= self.max_correction:
             self.integral_m_s = trial
             return c

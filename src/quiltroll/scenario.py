@@ -264,7 +264,10 @@ class Control:
 
     ``enabled``; ``kp_per_m`` [1/m] and ``ki_per_m_s`` [1/(m s)]: speed correction (fraction of the
     set speed) per metre of deviation along the track; ``max_correction`` [-] limit of the
-    correction; ``period_s`` [s] position-detection period; ``start_s`` [s] when correction starts.
+    correction; ``period_s`` [s] position-detection period; ``start_s`` [s] when correction starts;
+    ``max_twist_deg`` [deg] the twist of the tube (right end's winding angle less the left's, from
+    the motors' encoders) past which the correction is held at zero rather than twist it further
+    (0: no limit).
     """
 
     enabled: bool = field(metadata={"kind": "bool"})
@@ -273,6 +276,7 @@ class Control:
     max_correction: float = _f(0, 1, lo_open=False)
     period_s: float = _f(0, 10)
     start_s: float = _f(0, 1e5, lo_open=False)
+    max_twist_deg: float = _f(0, 3600, lo_open=False, unit="deg")
 
 
 @dataclass(frozen=True)

@@ -51,7 +51,11 @@ class Stepper:
         self.signs = np.array([b.drives[k][1] for k in self.sides])
         self.mismatch = (np.array([1 + 0.5 * sc.drive.speed_mismatch, 1 - 0.5 * sc.drive.speed_mismatch])
                          if self.double else np.ones(1))
-        self.sync = SyncController(sc.control.kp_per_m, sc.control.ki_per_m_s, sc.control.max_correction)
+        self.sync = SyncController(sc.control.kp_per_m, sc.control.ki_per_m_s, sc.control.max_correction,
+                                   math.radians(sc.control.max_twist_deg))
+        # the twist the correction's limit reads: the sum of the tube's junction twists
+        self.twist_qadr = (m.jnt_qposadr[m.dof_jntid[np.array(b.twist_dofs, dtype=int)]]
+                           if self.double else np.zeros(0, dtype=int))
         self.correction = 0.0
         self.ledger = EnergyLedger() if energy else None
         self._jv = np.zeros(0)
@@ -86,7 +90,8 @@ class Stepper:
             if sc.control.enabled and d.time >= sc.control.start_s and (self.steps - 1) % self.n_ctl == 0:
                 _, u_l, _, _ = self.end_position("left")
                 _, u_r, _, _ = self.end_position("right")
-                self.correction = self.sync.update(u_r - u_l, self.n_ctl * dt)
+                twist = -float(d.qpos[self.twist_qadr].sum())  # as the probe's twist_deg
+                self.correction = self.sync.update(u_r - u_l, self.n_ctl * dt, twist)
             cmd = (self.prog.omega(t_next) * self.mismatch
                    * np.array([1 - 0.5 * self.correction, 1 + 0.5 * self.correction]))
             d.ctrl[self.acts] = self.signs * cmd
