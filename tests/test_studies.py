@@ -53,6 +53,18 @@ def test_runner_runs_identical_scenarios_once():
     assert res["x"] is res["y"]
 
 
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_runner_reports_each_case_as_it_ends(jobs):
+    # a study's progress: one call per distinct scenario, counting up, with the names sharing it
+    calls = []
+    scs = {"x": _tiny(), "y": _tiny(), "z": _tiny(thickness_m=0.02)}
+    res = studies.run_many(scs, jobs=jobs, duration_s=0.5, on_done=lambda *a: calls.append(a))
+    assert [(c[2], c[3]) for c in calls] == [(1, 2), (2, 2)]
+    assert sorted(tuple(c[0]) for c in calls) == [("x", "y"), ("z",)]
+    for names, r, _, _ in calls:
+        assert all(res[n] is r or res[n].channels["t_s"].tolist() == r.channels["t_s"].tolist() for n in names)
+
+
 def test_table2_study_writes_cases_figures_table_and_report(tmp_path):
     st = studies.table2(tmp_path, _tiny(), jobs=2, duration_s=4.0)
     assert list(st.table["case"]) == list(TABLE2)

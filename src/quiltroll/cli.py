@@ -353,7 +353,7 @@ def _study(args, stop) -> int:
     out = Path(args.out or f"runs/study-{args.name}")
     if args.name == "table2":
         res = studies.table2(out, base.replace(quilt={"grid": args.grid}), jobs=args.jobs, duration_s=args.duration,
-                             scheduler=args.scheduler, should_stop=stop)
+                             scheduler=args.scheduler, should_stop=stop, on_done=_case_done)
         for f in res.findings:
             if f["holds"] == "no data":
                 print(f"{f['study']:9s} {f['measure']:15s} {f['claim']}: no data (the runs did not pass their start-up)")
@@ -373,7 +373,7 @@ def _study(args, stop) -> int:
         deviation_study.cases(base, causes)  # validate every case before running any
         res = deviation_study.deviation(out, base, causes, jobs=args.jobs,
                                         duration_s=args.duration or deviation_study.DEFAULT_DURATION_S,
-                                        scheduler=args.scheduler, should_stop=stop)
+                                        scheduler=args.scheduler, should_stop=stop, on_done=_case_done)
     else:
         if len(args.columns) != 1:
             raise ScenarioError("--columns", "give one number of columns")
@@ -384,10 +384,17 @@ def _study(args, stop) -> int:
                     base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
         res = studies.convergence(out, base, rows=args.rows, timesteps=args.dt, gradings=tuple(args.grading),
                                   jobs=args.jobs, duration_s=args.duration, scheduler=args.scheduler,
-                                  should_stop=stop)
+                                  should_stop=stop, on_done=_case_done)
     print(res.table.to_string(index=False, float_format=lambda v: f"{v:.3g}"))
     print(f"{args.name} study: {len(res.results)} cases in {res.wall_s:.0f} s wall -> {res.report_path}")
     return _sweep_exit(stop, res, out)
+
+
+def _case_done(names: list[str], res, n_done: int, n_cases: int) -> None:
+    """A study's progress: one line on stderr as each case ends."""
+    s = res.summary
+    print(f"[{n_done}/{n_cases}] {', '.join(names)}: {s['stop_reason']} at {s['sim_s']:.1f} s simulated, "
+          f"{s['wall_s']:.0f} s wall", file=sys.stderr, flush=True)
 
 
 def _sweep_exit(stop, res, out: Path) -> int:
@@ -423,7 +430,8 @@ def _cmd_size(args) -> int:
         conditions.apply(base, c)
     with StopRequest() as stop:
         res = sizing_study.size(out, base, list(known.values()), jobs=args.jobs, duration_s=args.duration,
-                                scheduler=args.scheduler, should_stop=stop, service_factor=args.service_factor,
+                                scheduler=args.scheduler, should_stop=stop, on_done=_case_done,
+                                service_factor=args.service_factor,
                                 layouts=layouts)
     print(res.answer)
     print(f"sizing: {len(res.results)} condition(s) -> {out / 'report.md'}")

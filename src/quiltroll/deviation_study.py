@@ -138,14 +138,15 @@ class DeviationResult:
 
 def deviation(out_dir: str | Path, base: Scenario, causes: tuple[str, ...] = tuple(CAUSES), jobs: int = 1,
               duration_s: float | None = DEFAULT_DURATION_S, scheduler: str | None = None,
-              should_stop=None) -> DeviationResult:
+              should_stop=None, on_done=None) -> DeviationResult:
     """Run every cause without and with the correction on ``base`` (a double-layout scenario) and
     write ``deviation.csv``, ``effect.csv``, ``skew.png``, each case's run and ``fig7.png``, and
     ``report.md`` into ``out_dir``."""
     wall0 = time.perf_counter()
     out = atomic.begin(out_dir)
     scs = cases(base, causes)
-    results = studies.run_many(scs, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop)
+    results = studies.run_many(scs, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
+                               on_done=on_done)
     stopped, not_run = studies.cut_short(scs, results)
     rows = []
     for name, res in results.items():

@@ -162,14 +162,15 @@ def _unfinished(rows: list[dict]) -> str:
 
 
 def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition], jobs: int = 1,
-         duration_s: float | None = None, scheduler: str | None = None, should_stop=None,
+         duration_s: float | None = None, scheduler: str | None = None, should_stop=None, on_done=None,
          service_factor: float = sizing.SERVICE_FACTOR, layouts: tuple[str, ...] = sizing.LAYOUTS) -> SizingResult:
     """Simulate ``base`` under each condition (roll-up, then release), size it for each layout and
     write ``sizing.csv``, ``sizing.json``, ``report.md`` and one torque figure per condition into
     ``out_dir`` (each condition's run in ``out_dir/NAME/``)."""
     out = atomic.begin(out_dir)
     scs = {c.name: conditions.apply(base, c).replace(drive={"direction": "release"}) for c in conds}
-    results = studies.run_many(scs, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop)
+    results = studies.run_many(scs, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
+                               on_done=on_done)
     stopped, not_run = studies.cut_short(scs, results)
     rows = []
     for c in conds:

@@ -59,7 +59,7 @@ def _simulate(args: tuple[Scenario, float | None], should_stop=None) -> Result:
 
 
 def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | None = None,
-             scheduler: str | None = None, should_stop=None) -> dict[str, Result]:
+             scheduler: str | None = None, should_stop=None, on_done=None) -> dict[str, Result]:
     """Simulate each named scenario; identical scenarios run once.
 
     ``jobs > 1`` runs them in a process pool of that many workers (the platform's default start
@@ -70,6 +70,9 @@ def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | 
     ``should_stop()`` turning true (a :class:`quiltroll.interrupt.StopRequest`) stops the running
     cases at their next record (``stop_reason = "interrupted"``) and starts no more: the returned
     dict then holds only the cases that ran (not on Dask).
+
+    ``on_done(names, result, n_done, n_cases)`` is called as each case ends (the names sharing
+    that scenario; on Dask once all have ended): a study's progress.
     """
     unique: dict[str, Scenario] = {}
     key_of: dict[str, str] = {}
@@ -80,12 +83,20 @@ def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | 
     keys = list(unique)
     work = {k: (unique[k], duration_s) for k in keys}
     by_key: dict[str, Result] = {}
+
+    def finished(k: str, res: Result) -> None:
+        by_key[k] = res
+        if on_done is not None:
+            on_done([n for n in scenarios if key_of[n] == k], res, len(by_key), len(keys))
+
     if scheduler is not None:
         got = _run_on_dask(scheduler, list(work.values()), should_stop)
-        by_key = {k: r for k, r in zip(keys, got) if r is not None}
+        for k, r in zip(keys, got):
+            if r is not None:
+                finished(k, r)
     elif jobs <= 1 or len(work) == 1:
         for k in keys:
-            by_key[k] = _simulate(work[k], should_stop)
+            finished(k, _simulate(work[k], should_stop))
             if should_stop is not None and should_stop():
                 break
     else:
@@ -105,7 +116,7 @@ def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | 
                     break
                 done, _ = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
                 for f in done:
-                    by_key[running.pop(f)] = f.result()
+                    finished(running.pop(f), f.result())
                 if should_stop is not None and should_stop():
                     stop_event.set()  # the running cases stop at their next record
     return {name: by_key[key_of[name]] for name in scenarios if key_of[name] in by_key}
@@ -255,7 +266,7 @@ class StudyResult:
 
 
 def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float | None = None,
-           scheduler: str | None = None, should_stop=None) -> StudyResult:
+           scheduler: str | None = None, should_stop=None, on_done=None) -> StudyResult:
     """The paper's Table 2: four working conditions (overlays on ``base``), Fig. 9, findings, report.
 
     Cut short by ``should_stop`` (see :func:`run_many`), it reports the cases it has; a finding
@@ -264,7 +275,8 @@ def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     scenarios = {name: base.replace(**overlay) for name, overlay in TABLE2.items()}
-    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop)
+    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
+                       on_done=on_done)
     stopped, not_run = cut_short(scenarios, results)
     rows = []
     for name, res in results.items():
@@ -359,7 +371,7 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall, s
 def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35, 70, 140),
                 timesteps: tuple[float | str, ...] = ("auto", 0.001), gradings: tuple[str, ...] = ("uniform", "roll"),
                 jobs: int = 1, duration_s: float | None = None, scheduler: str | None = None,
-                should_stop=None) -> StudyResult:
+                should_stop=None, on_done=None) -> StudyResult:
     """The base scenario at each row grading x rows x time step; how peak and mean torque converge.
 
     ``*_change`` columns compare each case with the next coarser one of the same grading and time
@@ -371,7 +383,8 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
     scenarios = {f"{g}_rows{r:03d}_dt{'auto' if dt == 'auto' else f'{float(dt) * 1e3:g}ms'}":
                  base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
                  for g in gradings for r in rows for dt in timesteps}
-    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop)
+    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
+                       on_done=on_done)
     stopped, not_run = cut_short(scenarios, results)
     table_rows = []
     for name, res in results.items():
