@@ -1,3 +1,4 @@
 from quiltroll.cli import entry
 
-entry()
+if __name__ == "__main__":  # not when a process pool's spawned worker imports the main module
+    entry()

@@ -1,4 +1,4 @@
-"""Command line: ``quiltroll run | theory | study | validate`` (thin; the work is in the library).
+"""Command line: ``quiltroll run | theory | study | size | render | validate | serve`` (thin; the work is in the library).
 
 Bad input prints one line ``quiltroll: error: FIELD: ALLOWED`` and exits with code 2.
 A run that diverges keeps and writes its partial results and exits with code 1.
@@ -138,6 +138,13 @@ def _parser() -> argparse.ArgumentParser:
     rn.add_argument("--video", action="store_true", help="also write an MP4 animation of the whole run")
     rn.add_argument("--fps", type=_positive, default=10.0, help="animation frame rate (default 10)")
     rn.add_argument("--duration", type=_positive, help="with a scenario: simulated time [s]")
+    sv = sub.add_parser("serve", help="local web app: scenario editor, runs with progress and cancel, results "
+                                      "(needs the web extra: pip install 'quiltroll[web]')")
+    sv.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
+    sv.add_argument("--port", type=_port, default=8765, help="port (default 8765)")
+    sv.add_argument("--runs", default="runs/web", help="folder of the run folders (default runs/web)")
+    sv.add_argument("--jobs", type=_jobs, default=1,
+                    help="worker processes; further jobs wait in the queue (default 1)")
     va = sub.add_parser("validate", help="compare measured motor currents with a simulation")
     va.add_argument("measured", help="CSV: t_s (or t_ms), optional test, currents NAME_A or NAME_mA")
     src = va.add_mutually_exclusive_group()
@@ -153,6 +160,28 @@ def _parser() -> argparse.ArgumentParser:
     va.add_argument("--max-shift", type=_positive, default=10.0, help="largest time shift searched [s] (default 10)")
     va.add_argument("--out", default="runs/validate", help="output directory (default: runs/validate)")
     return p
+
+
+def _port(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = -1
+    if not 1 <= v <= 65535:
+        raise argparse.ArgumentTypeError(f"must be an integer in [1, 65535]; got {text!r}")
+    return v
+
+
+def _cmd_serve(args) -> int:
+    try:
+        from quiltroll.web import app
+    except ImportError as exc:
+        raise ScenarioError("serve", f"needs NiceGUI: pip install 'quiltroll[web]' ({exc.name} is missing)") from None
+    runs = Path(args.runs)
+    if runs.exists() and not runs.is_dir():
+        raise ScenarioError("--runs", f"must be a folder (new or existing); {runs} is a file")
+    app.serve(args.host, args.port, runs, workers=args.jobs)
+    return 0
 
 
 def _float_list(text: str) -> tuple[float, ...]:
@@ -271,7 +300,10 @@ def _cmd_run(args) -> int:
         return _run(args, stop)
 
 
-def _run(args, stop) -> int:
+def _run(args, stop, on_progress=None) -> int:
+    """``quiltroll run`` with stop request ``stop``; ``on_progress(t_s, total_s, rows)`` (if given) is
+    called with the run's records so far (``rows["t_s"]``, ``rows["torque_Nm"]``, ...) about every
+    simulated half second (the web app's live progress, :mod:`quiltroll.web.jobs`)."""
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
@@ -307,6 +339,8 @@ def _run(args, stop) -> int:
 
         def progress(t_s, total_s):
             bar.update(task, completed=min(t_s / total_s, 1.0), t=t_s)
+            if on_progress is not None:
+                on_progress(t_s, total_s, run.probe.rows)
 
         run.advance(progress, stop, saver)
         if saver is not None:
@@ -437,7 +471,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return {"run": _cmd_run, "theory": _cmd_theory, "study": _cmd_study, "size": _cmd_size,
-                "validate": _cmd_validate, "render": _cmd_render}[args.command](args)
+                "validate": _cmd_validate, "render": _cmd_render,
+                "serve": _cmd_serve}[args.command](args)
     except ScenarioError as exc:
         print(f"quiltroll: error: {exc}", file=sys.stderr)
         return 2

@@ -424,6 +424,17 @@ def _check_value(where: str, meta: dict, value: Any) -> Any:
     return value
 
 
+def check_field(section: str, key: str, value: Any) -> Any:
+    """``value`` of ``section.key`` checked alone (type and range, as :func:`from_dict` checks it),
+    converted (an int to float where the field is a float); raises the same ScenarioError."""
+    if section not in SECTIONS:
+        raise ScenarioError(section, f"unknown section; allowed: {', '.join(SECTIONS)}")
+    by_name = {f.name: f for f in fields(SECTIONS[section])}
+    if key not in by_name:
+        raise ScenarioError(f"{section}.{key}", f"unknown key; allowed: {', '.join(by_name)}")
+    return _check_value(f"{section}.{key}", by_name[key].metadata, value)
+
+
 def merge(base: dict, overlay: dict, prefix: str = "") -> dict:
     """Overlay ``overlay`` on ``base`` (two-level dict); unknown keys raise ScenarioError."""
     out = {k: dict(v) for k, v in base.items()}

@@ -1,0 +1,209 @@
+"""The scenario editor (one per browser tab): templates, every field grouped by TOML section with
+unit, allowed range and help note, inline errors, roof CSV and TOML upload, TOML download."""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+
+import tomli_w
+from nicegui import ui
+
+from quiltroll import scenario
+from quiltroll.errors import ScenarioError
+from quiltroll.web import fields, safety
+
+
+class Editor:
+    """The form's values (a full two-level scenario dict), its widgets and its errors."""
+
+    def __init__(self, on_change: Callable[[], None] | None = None):
+        self.specs = fields.specs()
+        self.values: dict[str, dict] = fields.template_dict(fields.PAPER)
+        self.folder = Path(tempfile.mkdtemp(prefix="quiltroll-web-"))  # the uploaded roof CSV lives here
+        self.widgets: dict[str, object] = {}
+        self.errors: dict[str, str] = {}
+        self.general_error: str | None = None
+        self.on_change = on_change
+        self.csv_label = None
+        self.csv_error = None
+        self.banner = None
+
+    def close(self) -> None:
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+    # --- state -------------------------------------------------------------------------------
+
+    @property
+    def csv_path(self) -> Path | None:
+        p = self.folder / fields.UPLOADED_CSV
+        return p if p.exists() else None
+
+    def validate(self) -> None:
+        """Each field alone, then (all valid) the whole scenario: the CLI's checks and messages."""
+        self.errors = {}
+        for spec in self.specs:
+            msg = fields.check(spec, self.values[spec.section][spec.key])
+            if msg is not None:
+                self.errors[spec.name] = msg
+        self.general_error = None
+        if not self.errors:
+            try:
+                scenario.from_dict(self.values, base_dir=self.folder)
+            except ScenarioError as exc:
+                if exc.field in self.widgets:
+                    self.errors[exc.field] = str(exc)
+                else:
+                    self.general_error = str(exc)
+        self._show_errors()
+        if self.on_change is not None:
+            self.on_change()
+
+    @property
+    def valid(self) -> bool:
+        return not self.errors and self.general_error is None
+
+    @property
+    def first_error(self) -> str | None:
+        return next(iter(self.errors.values()), None) or self.general_error
+
+    def scenario(self) -> scenario.Scenario:
+        """The form's scenario (raises the first error's ScenarioError)."""
+        return scenario.from_dict(self.values, base_dir=self.folder)
+
+    def toml_text(self) -> str:
+        """The form as a scenario TOML; ``profile_csv`` stays the uploaded file's plain name."""
+        return tomli_w.dumps(self.values)
+
+    def set_values(self, data: dict) -> None:
+        """Overlay ``data`` (a scenario dict or a TOML upload's tables) on the paper default and
+        show it; unknown sections or keys raise the CLI's ScenarioError."""
+        from quiltroll.presets import default_dict
+
+        merged = scenario.merge(default_dict(), data)
+        gh = merged["greenhouse"]
+        gh["profile_csv"] = fields.UPLOADED_CSV if self.csv_path is not None and gh.get("profile") == "points" else ""
+        self.values = merged
+        for spec in self.specs:
+            w = self.widgets.get(spec.name)
+            if w is None:
+                continue
+            v = self.values[spec.section][spec.key]
+            w.value = fields.to_text(v) if spec.kind in ("float", "int") else v
+        self._show_csv()
+        self.validate()
+
+    # --- UI ----------------------------------------------------------------------------------
+
+    def build(self) -> None:
+        with ui.row().classes("items-end gap-4"):
+            ui.select(fields.template_names(), value=fields.PAPER, label="greenhouse template",
+                      on_change=lambda e: self._template(e.value)).props("data-testid=template").classes("w-64")
+            ui.upload(label="upload scenario TOML", auto_upload=True, max_file_size=safety.MAX_TOML_BYTES,
+                      on_upload=self._upload_toml, on_rejected=lambda: ui.notify(
+                          f"scenario upload: must be at most {safety.MAX_TOML_BYTES // 1024} kB", type="negative")
+                      ).props("accept=.toml data-testid=toml-upload").classes("w-64")
+            ui.button("download TOML", icon="download", on_click=self._download_toml).props("data-testid=toml-download")
+        self.banner = ui.label("").classes("text-negative").props("data-testid=scenario-error")
+        for sec in scenario.SECTIONS:
+            with ui.expansion(sec, value=sec in ("greenhouse", "quilt")).classes("w-full").props(
+                    f"data-testid=section-{sec} dense header-class=text-bold"):
+                with ui.grid(columns=3).classes("w-full gap-x-6 gap-y-1"):
+                    for spec in (s for s in self.specs if s.section == sec):
+                        self._field(spec)
+        self.validate()
+
+    def _field(self, spec: fields.FieldSpec) -> None:
+        v = self.values[spec.section][spec.key]
+        label = spec.key + (f" [{spec.unit}]" if spec.unit != "-" else "")
+        if spec.kind == "choice":
+            w = ui.select(list(spec.choices), value=v, label=label,
+                          on_change=lambda e, s=spec: self._set(s, e.value))
+        elif spec.kind == "bool":
+            w = ui.switch(label, value=v, on_change=lambda e, s=spec: self._set(s, e.value))
+        elif spec.kind == "str":  # greenhouse.profile_csv: uploaded, never a path typed in
+            with ui.column().classes("gap-0"):
+                self.csv_label = ui.label("").props("data-testid=csv-state")
+                ui.upload(label="upload roof profile CSV (y_m,z_m)", auto_upload=True,
+                          max_file_size=safety.MAX_CSV_BYTES, on_upload=self._upload_csv,
+                          on_rejected=lambda: ui.notify(f"greenhouse.profile_csv: must be at most "
+                                                        f"{safety.MAX_CSV_BYTES // 1024} kB", type="negative")
+                          ).props("accept=.csv data-testid=csv-upload")
+                self.csv_error = ui.label("").classes("text-negative text-xs").props("data-testid=csv-error")
+                self._show_csv()
+            self.widgets[spec.name] = None
+            return
+        else:
+            w = ui.input(label, value=fields.to_text(v), on_change=lambda e, s=spec: self._set(s, fields.parse_text(e.value)))
+        w.props(f"data-testid={spec.name} dense")
+        if spec.kind in ("float", "int"):
+            w.props["hint"] = spec.allowed  # the error message takes its place when the value is out of range
+        w.tooltip(f"{spec.name}: {spec.help}")
+        self.widgets[spec.name] = w
+
+    def _set(self, spec: fields.FieldSpec, value) -> None:
+        if self.values[spec.section][spec.key] == value and type(self.values[spec.section][spec.key]) is type(value):
+            return
+        self.values[spec.section][spec.key] = value
+        if spec.name == "greenhouse.profile":
+            self.values["greenhouse"]["profile_csv"] = (fields.UPLOADED_CSV if value == "points" and self.csv_path
+                                                        else "")
+            self._show_csv()
+        self.validate()
+
+    def _show_errors(self) -> None:
+        for name, w in self.widgets.items():
+            if w is not None and hasattr(w, "error"):
+                w.error = self.errors.get(name)
+        if self.csv_error is not None:
+            self.csv_error.set_text(self.errors.get("greenhouse.profile_csv", ""))
+        if self.banner is not None:
+            first = self.first_error
+            self.banner.set_text(f"cannot run: {first}" if first else "")
+
+    def _show_csv(self) -> None:
+        if self.csv_label is None:
+            return
+        p = self.csv_path
+        if p is None:
+            self.csv_label.set_text("profile_csv: none uploaded")
+        else:
+            n = max(0, len(p.read_text().splitlines()) - 1)
+            self.csv_label.set_text(f"profile_csv: uploaded, {n} points"
+                                    + ("" if self.values["greenhouse"]["profile"] == "points"
+                                       else ' (used with profile = "points")'))
+
+    def _template(self, name: str) -> None:
+        try:
+            self.set_values(fields.template_dict(name))
+        except ScenarioError as exc:
+            ui.notify(str(exc), type="negative")
+
+    async def _upload_toml(self, e) -> None:
+        try:
+            data = safety.read_toml_upload(await e.file.read())
+            self.set_values(data)
+            ui.notify(f"loaded {e.file.name}")
+        except ScenarioError as exc:
+            ui.notify(str(exc), type="negative", multi_line=True)
+        finally:
+            e.sender.reset()
+
+    async def _upload_csv(self, e) -> None:
+        try:
+            safety.read_csv_upload(await e.file.read(), self.folder, fields.UPLOADED_CSV)
+        except ScenarioError as exc:
+            ui.notify(str(exc), type="negative", multi_line=True)
+        else:
+            if self.values["greenhouse"]["profile"] == "points":
+                self.values["greenhouse"]["profile_csv"] = fields.UPLOADED_CSV
+            ui.notify(f"roof profile {e.file.name} uploaded")
+        finally:
+            e.sender.reset()
+        self._show_csv()
+        self.validate()
+
+    def _download_toml(self) -> None:
+        ui.download.content(self.toml_text(), "scenario.toml", media_type="application/toml")

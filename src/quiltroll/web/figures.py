@@ -1,0 +1,62 @@
+"""Interactive figures of the web app as Plotly figure dicts (zoom and hover in the browser; no
+plotly Python package needed). Results in, figures out: never simulate here."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _xy(x, y) -> dict:
+    return {"x": [float(v) for v in np.asarray(x)], "y": [float(v) for v in np.asarray(y)]}
+
+
+def torque(ts: dict, theory: dict | None = None, title: str = "") -> dict:
+    """Drive torque with the theory on the simulated state and on the ideal roll path (top), the
+    roof slope at the contact and the rolled length (bottom), over time; as ``quiltroll run``'s
+    torque.png shows them."""
+    data = [
+        {"type": "scatter", "mode": "lines", "name": "simulated drive torque [N m]", **_xy(ts["t_s"], ts["torque_Nm"]),
+         "line": {"width": 1, "color": "#1f77b4"}},
+        {"type": "scatter", "mode": "lines", "name": "theory Eq. 13, simulated state [N m]",
+         **_xy(ts["t_s"], ts["theory_torque_Nm"]), "line": {"width": 2, "color": "#d62728"}},
+    ]
+    if theory is not None:
+        data.append({"type": "scatter", "mode": "lines", "name": "theory Eq. 13, ideal roll path [N m]",
+                     **_xy(theory["t_s"], theory["theory_torque_Nm"]),
+                     "line": {"width": 1, "dash": "dash", "color": "#2ca02c"}})
+    data += [
+        {"type": "scatter", "mode": "lines", "name": "roof slope at contact [deg]", **_xy(ts["t_s"], ts["slope_deg"]),
+         "xaxis": "x", "yaxis": "y2", "line": {"color": "#ff7f0e"}},
+        {"type": "scatter", "mode": "lines", "name": "rolled length [m]", **_xy(ts["t_s"], ts["rolled_length_m"]),
+         "xaxis": "x", "yaxis": "y3", "line": {"color": "#9467bd"}},
+    ]
+    layout = {
+        "title": {"text": title}, "height": 560, "hovermode": "x unified", "margin": {"t": 50, "r": 60},
+        "xaxis": {"title": {"text": "time [s]"}, "anchor": "y2"},
+        "yaxis": {"title": {"text": "torque [N m]"}, "domain": [0.42, 1.0]},
+        "yaxis2": {"title": {"text": "slope [deg]"}, "domain": [0.0, 0.32]},
+        "yaxis3": {"title": {"text": "rolled [m]"}, "overlaying": "y2", "side": "right"},
+        "legend": {"orientation": "h", "y": -0.15},
+    }
+    return {"data": data, "layout": layout, "config": {"displaylogo": False}}
+
+
+def live(t_s: list[float], torque_Nm: list[float]) -> dict:
+    """The torque so far of a running job."""
+    return {"data": [{"type": "scatter", "mode": "lines", "name": "drive torque [N m]", **_xy(t_s, torque_Nm)}],
+            "layout": {"height": 260, "margin": {"t": 20, "b": 40}, "xaxis": {"title": {"text": "time [s]"}},
+                       "yaxis": {"title": {"text": "torque [N m]"}}},
+            "config": {"displaylogo": False}}
+
+
+def overlay(curves: dict[str, dict]) -> dict:
+    """Drive torque of several runs (name -> timeseries) on one axis, each with its theory."""
+    data = []
+    for name, ts in curves.items():
+        data.append({"type": "scatter", "mode": "lines", "name": f"{name}: torque", **_xy(ts["t_s"], ts["torque_Nm"]),
+                     "line": {"width": 1}})
+        data.append({"type": "scatter", "mode": "lines", "name": f"{name}: theory",
+                     **_xy(ts["t_s"], ts["theory_torque_Nm"]), "line": {"width": 2, "dash": "dot"}})
+    return {"data": data, "layout": {"height": 460, "hovermode": "x unified", "xaxis": {"title": {"text": "time [s]"}},
+                                     "yaxis": {"title": {"text": "torque [N m]"}}, "legend": {"orientation": "h", "y": -0.2}},
+            "config": {"displaylogo": False}}

@@ -1,0 +1,102 @@
+"""What the web app accepts from a browser, checked in one place (no UI here).
+
+Nothing from the browser names a server path: a run is named by the folder name the server gave
+it, and :func:`run_folder` confines that name to the ``--runs`` folder. Uploads are size-limited
+and parsed here into values, each error a one-line :class:`~quiltroll.errors.ScenarioError`
+naming the field, as the CLI's errors do.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+
+from quiltroll.errors import ScenarioError, one_line
+
+MAX_TOML_BYTES = 64 * 1024
+"""Largest scenario TOML accepted (the paper preset with its comments is about 8 kB)."""
+
+MAX_CSV_BYTES = 1024 * 1024
+"""Largest roof profile CSV accepted (1 MB: some 40 000 points ``y_m,z_m``)."""
+
+RUN_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")
+"""A run folder's name: letters, digits, ``.``, ``_``, ``-``; no separator, not ``..``."""
+
+
+def run_folder(runs_dir: str | Path, name: str) -> Path:
+    """The folder of run ``name`` directly under ``runs_dir`` (it need not exist yet); a name that
+    is not a plain folder name, or that leaves ``runs_dir`` through a link, raises ScenarioError."""
+    if not isinstance(name, str) or not RUN_NAME.match(name) or name in (".", ".."):
+        raise ScenarioError("run", f"must be a run folder's name (letters, digits, '.', '_', '-'); got "
+                                   f"{one_line(repr(name))[:80]}")
+    root = Path(runs_dir).resolve()
+    path = (root / name).resolve()
+    if path.parent != root:
+        raise ScenarioError("run", f"must be a folder directly under the runs folder; got {name!r}")
+    return path
+
+
+def check_size(data: bytes, limit: int, what: str) -> bytes:
+    """``data`` if it is at most ``limit`` bytes and not empty."""
+    if not isinstance(data, (bytes, bytearray)):
+        raise ScenarioError(what, "must be an uploaded file")
+    if len(data) == 0:
+        raise ScenarioError(what, "is empty")
+    if len(data) > limit:
+        raise ScenarioError(what, f"must be at most {limit // 1024} kB; got {len(data) // 1024} kB")
+    return bytes(data)
+
+
+def _text(data: bytes, what: str) -> str:
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ScenarioError(what, "is not a text file (UTF-8)") from None
+
+
+def read_toml_upload(data: bytes, what: str = "scenario upload") -> dict:
+    """The tables of an uploaded scenario TOML (size-limited, UTF-8, well-formed). Its
+    ``[conditions.*]`` tables are set aside; a ``greenhouse.profile_csv`` is dropped (it would
+    name a file on the server: the roof CSV is uploaded on its own)."""
+    text = _text(check_size(data, MAX_TOML_BYTES, what), what)
+    try:
+        user = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(what, f"malformed TOML: {exc}") from None
+    user.pop("conditions", None)
+    gh = user.get("greenhouse")
+    if isinstance(gh, dict):
+        gh.pop("profile_csv", None)
+    return user
+
+
+def read_csv_upload(data: bytes, folder: str | Path, name: str) -> Path:
+    """Check an uploaded roof profile (size, UTF-8, columns ``y_m,z_m``, a roof rising and convex:
+    the checks of ``quiltroll run``) and write it as ``folder/name``; its path. The messages name
+    the upload, not where the server keeps it."""
+    from quiltroll import geometry
+
+    what = "greenhouse.profile_csv"
+    data = check_size(data, MAX_CSV_BYTES, what)
+    _text(data, what)
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = folder / f".{name}.upload"
+    tmp.write_bytes(data)
+    try:
+        geometry.points_profile(geometry.read_points_csv(tmp), 0.0)
+    except ScenarioError as exc:
+        tmp.unlink()
+        raise ScenarioError(what, exc.allowed.replace(str(tmp), "the uploaded CSV")) from None
+    path = folder / name
+    tmp.replace(path)
+    return path
+
+
+def message(exc: BaseException) -> str:
+    """A one-line message for any error met serving a request: the field and allowed values of a
+    ScenarioError, else the exception's type and text (never a traceback)."""
+    if isinstance(exc, ScenarioError):
+        return str(exc)
+    return one_line(f"{type(exc).__name__}: {exc}")[:300]
