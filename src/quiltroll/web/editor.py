@@ -138,6 +138,8 @@ class Editor:
         else:
             w = ui.input(label, value=fields.to_text(v), on_change=lambda e, s=spec: self._set(s, fields.parse_text(e.value)))
         w.props(f"data-testid={spec.name} dense")
+        if hasattr(w, "without_auto_validation"):
+            w.without_auto_validation()  # the editor sets every field's error itself (_show_errors)
         if spec.kind in ("float", "int"):
             w.props["hint"] = spec.allowed  # the error message takes its place when the value is out of range
         w.tooltip(f"{spec.name}: {spec.help}")

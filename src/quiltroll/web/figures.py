@@ -32,7 +32,9 @@ def torque(ts: dict, theory: dict | None = None, title: str = "") -> dict:
     ]
     layout = {
         "title": {"text": title}, "height": 560, "hovermode": "x unified", "margin": {"t": 50, "r": 60},
-        "xaxis": {"title": {"text": "time [s]"}, "anchor": "y2"},
+        # the run's span (a short run would be a sliver beside the whole ideal roll-up); zoom out for the rest
+        "xaxis": {"title": {"text": "time [s]"}, "anchor": "y2",
+                  **({"range": [0.0, float(np.max(ts["t_s"]))]} if len(ts["t_s"]) else {})},
         "yaxis": {"title": {"text": "torque [N m]"}, "domain": [0.42, 1.0]},
         "yaxis2": {"title": {"text": "slope [deg]"}, "domain": [0.0, 0.32]},
         "yaxis3": {"title": {"text": "rolled [m]"}, "overlaying": "y2", "side": "right"},

@@ -71,7 +71,7 @@ def show_run(folder: Path) -> None:
         ui.label("side view and snapshots").classes("text-bold")
         with ui.row().classes("w-full gap-2"):
             for p in pics:
-                _png(p, "32%" if p.name != "sideview.png" else "100%")
+                _png(p, "32%" if p.name != "sideview.png" else "60%")
 
 
 def _case_curves(folder: Path) -> dict[str, pd.DataFrame]:

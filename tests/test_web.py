@@ -1,0 +1,378 @@
+"""``quiltroll serve`` driven by Playwright in headless Chromium: editor, runs, results, safety.
+
+Each test starts from a fresh page of one server (module fixture) on a temporary runs folder. The
+runs are tiny: the roof-only 1:5 quilt on the reduced grid, a few simulated seconds (about a
+second of wall time each). Without NiceGUI, Playwright or a Chromium binary the tests skip and
+say which is missing; with ``QUILTROLL_REQUIRE_BROWSER=1`` (CI, ``.ci/run``) they fail instead.
+``QUILTROLL_SCREENSHOTS=DIR`` saves a screenshot of each page into DIR (docs/img/web/).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import socket
+import subprocess
+import sys
+import time
+import urllib.error
+import urllib.request
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from quiltroll import cli
+
+REQUIRE = os.environ.get("QUILTROLL_REQUIRE_BROWSER") == "1"
+
+
+def _missing(reason: str):
+    if REQUIRE:
+        pytest.fail(f"{reason} (QUILTROLL_REQUIRE_BROWSER=1)")
+    pytest.skip(reason)
+
+
+def _chromium() -> str | None:
+    for c in (os.environ.get("QUILTROLL_CHROMIUM"), "/usr/bin/chromium", shutil.which("chromium"),
+              shutil.which("chromium-browser"), shutil.which("google-chrome")):
+        if c and os.path.exists(c):
+            return c
+    return None
+
+
+try:
+    import nicegui  # noqa: F401
+    from playwright.sync_api import expect, sync_playwright
+except ImportError as exc:  # pragma: no cover - the test extra installs both
+    _IMPORT_ERROR = f"browser tests need nicegui and playwright (pip install -e '.[test]'): {exc}"
+else:
+    _IMPORT_ERROR = None
+
+ROOF_ONLY = {"greenhouse.apron_m": "0", "quilt.length_m": "2.0", "quilt.thickness_m": "0.02"}
+"""The form's changes for the quick scenario: Table 2 case 4's roof-only quilt, 2 cm thick."""
+
+ROOF_ONLY_TOML = """[greenhouse]
+apron_m = 0.0
+[quilt]
+length_m = 2.0
+thickness_m = 0.02
+grid = "reduced"
+"""
+DURATION_S = "3"
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _start_server(runs: Path) -> tuple[subprocess.Popen, str]:
+    port = _free_port()
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+    env.pop("PYTEST_CURRENT_TEST", None)  # NiceGUI takes a server under pytest for its own test harness
+    proc = subprocess.Popen([sys.executable, "-m", "quiltroll", "serve", "--port", str(port), "--runs", str(runs)],
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env, text=True)
+    url = f"http://127.0.0.1:{port}/"
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        if proc.poll() is not None:
+            raise RuntimeError(f"quiltroll serve exited: {proc.stdout.read()}")
+        try:
+            urllib.request.urlopen(url, timeout=2).read()
+            return proc, url
+        except (urllib.error.URLError, ConnectionError, TimeoutError):
+            time.sleep(0.3)
+    proc.terminate()
+    raise RuntimeError("quiltroll serve did not answer within 60 s")
+
+
+def _stop_server(proc: subprocess.Popen) -> None:
+    proc.terminate()
+    try:
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+
+
+@pytest.fixture(scope="module")
+def runs_dir(tmp_path_factory):
+    return tmp_path_factory.mktemp("webruns")
+
+
+@pytest.fixture(scope="module")
+def server(runs_dir):
+    if _IMPORT_ERROR:
+        _missing(_IMPORT_ERROR)
+    proc, url = _start_server(runs_dir)
+    yield url
+    _stop_server(proc)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    if _IMPORT_ERROR:
+        _missing(_IMPORT_ERROR)
+    exe = _chromium()
+    if exe is None:
+        _missing("no Chromium found (/usr/bin/chromium; apt-get install chromium, or set QUILTROLL_CHROMIUM)")
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=exe, headless=True)
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def page(browser, server):
+    ctx = browser.new_context(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
+    pg = ctx.new_page()
+    pg.set_default_timeout(30_000)
+    pg.goto(server)
+    pg.locator('[data-testid="quilt.thickness_m"]').wait_for()
+    yield pg
+    ctx.close()
+
+
+def _shot(pg, name: str) -> None:
+    folder = os.environ.get("QUILTROLL_SCREENSHOTS")
+    if folder:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        pg.wait_for_timeout(800)  # plots finish drawing
+        pg.screenshot(path=str(Path(folder) / f"{name}.png"), full_page=True)
+
+
+def _field(pg, name: str):
+    return pg.locator(f'[data-testid="{name}"]')
+
+
+def _message(pg, name: str):
+    """The line under a field: its allowed range, or the error in its place."""
+    return pg.locator(f'label.q-field:has([data-testid="{name}"]) .q-field__messages')
+
+
+def _fill(pg, name: str, text: str) -> None:
+    _field(pg, name).fill(text)
+    expect(_field(pg, name)).to_have_value(text)
+
+
+def _choose(pg, name: str, option: str) -> None:
+    _field(pg, name).click()
+    pg.get_by_role("option", name=option, exact=True).click()
+    expect(_field(pg, name)).to_have_value(option)
+
+
+def _quick_scenario(pg) -> None:
+    for name, text in ROOF_ONLY.items():
+        _fill(pg, name, text)
+    _choose(pg, "quilt.grid", "reduced")
+    expect(pg.get_by_test_id("scenario-error")).to_have_text("")
+
+
+def _last_job(pg):
+    return pg.locator('.q-card[data-testid^="job-2"]').last
+
+
+def _start(pg, duration: str):
+    _fill(pg, "duration", duration)
+    pg.get_by_test_id("start").click()
+    job = _last_job(pg)
+    expect(job).to_be_visible()
+    return job
+
+
+def _cli_run(tmp_path: Path, toml: str, duration: str) -> tuple[Path, dict]:
+    sc = tmp_path / "cli.toml"
+    sc.write_text(toml)
+    out = tmp_path / "cli-run"
+    assert cli.main(["run", str(sc), "--out", str(out), "--duration", duration, "--quiet"]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
+def _fmt(v) -> str:
+    return f"{v:.6g}" if isinstance(v, float) else str(v)
+
+
+def test_template_fields_units_and_help(page):
+    # every field of the TOML is there, grouped by section, with its unit and allowed range
+    expect(_field(page, "quilt.thickness_m")).to_have_value("0.015")
+    expect(page.get_by_text("thickness_m [m]", exact=True)).to_be_visible()
+    # the help: the preset's note beside the key, on hover
+    _field(page, "quilt.thickness_m").hover()
+    expect(page.locator(".q-tooltip")).to_have_text(
+        "quilt.thickness_m: allowed: [0.005, 0.5] m. Table 2, case 1: thickness 1.5 cm")
+    page.mouse.move(0, 0)
+    expect(_message(page, "quilt.thickness_m")).to_have_text("[0.005, 0.5] m")
+    expect(_message(page, "quilt.rows")).to_have_text('an integer in [2, 2000] or "auto"')
+    for sec in ("greenhouse", "quilt", "shaft", "drive", "machine", "motor", "frame", "control", "contact",
+                "numerics", "theory"):
+        expect(page.get_by_test_id(f"section-{sec}")).to_be_visible()
+    _shot(page, "editor")
+    # a full-scale template fills the form; the paper 1:5 brings the preset back
+    _choose(page, "template", "liaoshen_60x8")
+    expect(_field(page, "quilt.width_m")).to_have_value("60.0")
+    expect(_field(page, "quilt.rows")).to_have_value("166")
+    _choose(page, "template", "paper 1:5 (default)")
+    expect(_field(page, "quilt.width_m")).to_have_value("3.0")
+
+
+def test_invalid_value_shows_the_cli_message_and_blocks_the_run(page, tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[quilt]\nthickness_m = 0.001\n")
+    assert cli.main(["run", str(bad), "--out", str(tmp_path / "x")]) == 2
+    cli_message = capsys.readouterr().err.strip().removeprefix("quiltroll: error: ")
+    assert cli_message.startswith("quilt.thickness_m: ")
+    _fill(page, "quilt.thickness_m", "0.001")
+    expect(_message(page, "quilt.thickness_m")).to_have_text(cli_message)
+    expect(page.get_by_test_id("scenario-error")).to_have_text(f"cannot run: {cli_message}")
+    expect(page.get_by_test_id("start")).to_be_disabled()
+    _shot(page, "invalid")
+    # a whole-scenario check (quilt longer than roof plus apron) lands on its field too
+    _fill(page, "quilt.thickness_m", "0.015")
+    _fill(page, "quilt.length_m", "9")
+    expect(_message(page, "quilt.length_m")).to_contain_text("quilt.length_m: must be in (0, ")
+    _fill(page, "quilt.length_m", "3.0")
+    expect(page.get_by_test_id("start")).to_be_enabled()
+
+
+def test_run_progress_plot_summary_equal_the_cli_and_zip(page, tmp_path):
+    _quick_scenario(page)
+    job = _start(page, DURATION_S)
+    expect(job.get_by_test_id("job-state")).to_have_text("finished (stopped: duration)", timeout=90_000)
+    # progress: the simulated time reached and the torque at the end
+    expect(job.get_by_test_id("job-progress")).to_contain_text(f"simulated {float(DURATION_S):.1f} s of "
+                                                              f"{float(DURATION_S):.1f} s; torque now ")
+    expect(job.locator(".js-plotly-plot")).to_be_visible()
+    _shot(page, "runs")
+    job.get_by_test_id("job-show").click()
+    expect(page.get_by_test_id("summary-max_torque_Nm")).to_be_visible()
+    expect(page.locator("[data-testid=torque-plot].js-plotly-plot")).to_be_visible()
+    cli_dir, s = _cli_run(tmp_path, ROOF_ONLY_TOML, DURATION_S)
+    assert s["max_torque_Nm"] > 1.0  # a loaded roll-up, not an empty run
+    for key in ("max_torque_Nm", "t_at_max_s", "slope_at_max_deg", "mean_torque_Nm", "max_theory_torque_Nm",
+                "final_rolled_length_m", "stop_reason"):
+        expect(page.get_by_test_id(f"summary-{key}")).to_have_text(_fmt(s[key]))
+    # the plot carries simulation, theory on the state, theory on the ideal path, slope, rolled length
+    n_traces = page.locator("[data-testid=torque-plot].js-plotly-plot").evaluate("e => e.data.length")
+    assert n_traces == 5
+    _shot(page, "results")
+    with page.expect_download() as dl:
+        page.get_by_test_id("zip-link").click()
+    path = tmp_path / "run.zip"
+    dl.value.save_as(path)
+    with zipfile.ZipFile(path) as zf:
+        names = zf.namelist()
+        top = names[0].split("/")[0]
+        for f in ("summary.json", "timeseries.csv", "scenario.toml", "torque.png", "report.md", "input.toml"):
+            assert f"{top}/{f}" in names
+        # the same records as the CLI's run, to the last digit
+        assert zf.read(f"{top}/timeseries.csv") == (cli_dir / "timeseries.csv").read_bytes()
+
+
+def test_cancel_keeps_partial_results(page):
+    # the full 10-column grid: slow enough to be caught running (about 1-4 s wall per simulated s)
+    job = _start(page, "30")
+    progress = job.get_by_test_id("job-progress")
+    expect(job.get_by_test_id("job-state")).to_have_text("running", timeout=60_000)
+    expect(progress).not_to_contain_text("simulated 0.0 s", timeout=60_000)
+    assert "of 30.0 s" in progress.inner_text() and "ETA" in progress.inner_text()
+    _shot(page, "running")
+    job.get_by_test_id("job-cancel").click()
+    expect(job.get_by_test_id("job-state")).to_contain_text("cancelled", timeout=60_000)
+    job.get_by_test_id("job-show").click()
+    expect(page.get_by_test_id("summary-stop_reason")).to_have_text("interrupted")
+    sim = float(page.get_by_test_id("summary-sim_s").inner_text())
+    assert 0.0 < sim < 30.0
+    expect(page.locator("[data-testid=torque-plot].js-plotly-plot")).to_be_visible()
+
+
+def test_upload_roof_csv_and_toml_round_trip(page, tmp_path):
+    import numpy as np
+
+    # a convex roof of measured points: a quarter-ish arc through (0, 0) and (2, 1.5)
+    y = np.linspace(0.0, 2.0, 21)
+    z = 1.5 * np.sin(0.5 * np.pi * y / 2.0)
+    good = tmp_path / "roof.csv"
+    good.write_text("y_m,z_m\n" + "".join(f"{a:.4f},{b:.4f}\n" for a, b in zip(y, z)))
+    bad = tmp_path / "bad.csv"
+    bad.write_text("y_m,z_m\n0,0\n1,1\n2,1.2\n3,2.5\n")  # slope rises again: not convex
+    _choose(page, "greenhouse.profile", "points")
+    expect(page.get_by_test_id("csv-error")).to_have_text(
+        'greenhouse.profile_csv: is required when profile = "points"')
+    expect(page.get_by_test_id("start")).to_be_disabled()
+    page.get_by_test_id("csv-upload").locator("input[type=file]").set_input_files(str(bad))
+    expect(page.get_by_text("greenhouse.profile_csv: roof must be convex")).to_be_visible()
+    expect(page.get_by_test_id("csv-state")).to_have_text("profile_csv: none uploaded")
+    page.get_by_test_id("csv-upload").locator("input[type=file]").set_input_files(str(good))
+    expect(page.get_by_test_id("csv-state")).to_have_text("profile_csv: uploaded, 21 points")
+    expect(page.get_by_test_id("csv-error")).to_have_text("")
+    expect(page.get_by_test_id("start")).to_be_enabled()
+    _shot(page, "roof_csv")
+    # the TOML downloaded names the upload by its plain name (no server path), and loads back
+    _fill(page, "quilt.thickness_m", "0.018")
+    with page.expect_download() as dl:
+        page.get_by_test_id("toml-download").click()
+    got = tmp_path / "got.toml"
+    dl.value.save_as(got)
+    import tomllib
+
+    data = tomllib.loads(got.read_text())
+    assert data["greenhouse"]["profile"] == "points" and data["greenhouse"]["profile_csv"] == "profile.csv"
+    assert data["quilt"]["thickness_m"] == 0.018
+    up = tmp_path / "up.toml"
+    up.write_text('[quilt]\nthickness_m = 0.025\n[greenhouse]\nprofile_csv = "/etc/passwd"\n')
+    page.get_by_test_id("toml-upload").locator("input[type=file]").set_input_files(str(up))
+    expect(_field(page, "quilt.thickness_m")).to_have_value("0.025")
+    expect(_field(page, "greenhouse.profile")).to_have_value("arc")  # the upload overlays the paper default
+    junk = tmp_path / "junk.toml"
+    junk.write_text("[quilt\nthickness_m = ")
+    page.get_by_test_id("toml-upload").locator("input[type=file]").set_input_files(str(junk))
+    expect(page.get_by_text("scenario upload: malformed TOML")).to_be_visible()
+
+
+def test_past_runs_listed_after_a_restart_and_overlaid(browser, tmp_path):
+    if _IMPORT_ERROR:
+        _missing(_IMPORT_ERROR)
+    runs = tmp_path / "runs"
+    for name, thick in (("cli-thin", 0.015), ("cli-thick", 0.02)):
+        sc = tmp_path / f"{name}.toml"
+        sc.write_text(ROOF_ONLY_TOML.replace("thickness_m = 0.02", f"thickness_m = {thick}"))
+        assert cli.main(["run", str(sc), "--out", str(runs / name), "--duration", "2", "--quiet"]) == 0
+    proc, url = _start_server(runs)
+    try:
+        ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
+        pg = ctx.new_page()
+        pg.set_default_timeout(30_000)
+        pg.goto(url)
+        pg.get_by_test_id("tab-results").click()
+        pg.get_by_test_id("run-picker").click()
+        expect(pg.get_by_role("option", name="cli-thin (run, duration)")).to_be_visible()
+        expect(pg.get_by_role("option", name="cli-thick (run, duration)")).to_be_visible()
+        pg.keyboard.press("Escape")
+        pg.get_by_test_id("overlay-picker").click()
+        pg.get_by_role("option", name="cli-thin", exact=True).click()
+        pg.get_by_role("option", name="cli-thick", exact=True).click()
+        pg.keyboard.press("Escape")
+        pg.get_by_test_id("overlay").click()
+        plot = pg.locator("[data-testid=overlay-plot].js-plotly-plot")
+        expect(plot).to_be_visible()
+        assert plot.evaluate("e => e.data.map(d => d.name)") == [
+            "cli-thin: torque", "cli-thin: theory", "cli-thick: torque", "cli-thick: theory"]
+        _shot(pg, "overlay")
+        ctx.close()
+    finally:
+        _stop_server(proc)
+
+
+@pytest.mark.parametrize("path, status, text", [
+    ("download/%2e%2e.zip", 400, "run: must be a run folder's name"),
+    ("download/no-such-run.zip", 404, "run: no run folder named 'no-such-run'"),
+    ("download/a%20b.zip", 400, "run: must be a run folder's name"),
+])
+def test_malformed_requests_get_one_line_not_a_traceback(server, path, status, text):
+    with pytest.raises(urllib.error.HTTPError) as info:
+        urllib.request.urlopen(server + path, timeout=10)
+    body = info.value.read().decode()
+    assert info.value.code == status
+    assert body.startswith(text) and body.count("\n") == 1 and "Traceback" not in body
