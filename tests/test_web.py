@@ -376,3 +376,34 @@ def test_malformed_requests_get_one_line_not_a_traceback(server, path, status, t
     body = info.value.read().decode()
     assert info.value.code == status
     assert body.startswith(text) and body.count("\n") == 1 and "Traceback" not in body
+
+
+def test_sizing_shows_the_answer_and_table_of_quiltroll_size(page, tmp_path, capsys):
+    _quick_scenario(page)
+    _choose(page, "job-kind", "sizing")
+    job = _start(page, "2")
+    expect(job.get_by_test_id("job-state")).to_have_text("finished", timeout=120_000)
+    job.get_by_test_id("job-show").click()
+    sc = tmp_path / "size.toml"
+    sc.write_text(ROOF_ONLY_TOML)
+    out = tmp_path / "size"
+    assert cli.main(["size", str(sc), "--out", str(out), "--duration", "2", "--jobs", "1"]) == 0
+    capsys.readouterr()
+    info = json.loads((out / "sizing.json").read_text())
+    expect(page.get_by_test_id("sizing-answer")).to_have_text(info["answer"])
+    table = page.get_by_test_id("sizing-table")
+    expect(table.locator("tbody tr")).to_have_count(len(info["rows"]))  # 4 conditions x 3 layouts
+    first = info["rows"][0]
+    expect(table.locator("tbody tr").first).to_contain_text(f"{first['peak_Nm']:.4g}")
+    _shot(page, "sizing")
+
+
+def test_table2_study_lists_its_cases(page):
+    _choose(page, "quilt.grid", "reduced")
+    _choose(page, "job-kind", "Table 2 study")
+    job = _start(page, "1")
+    expect(job.get_by_test_id("job-state")).to_have_text("finished", timeout=120_000)
+    job.get_by_test_id("job-show").click()
+    rows = page.get_by_test_id("study-table").locator("tbody tr")
+    expect(rows).to_have_count(4)  # the four cases of Table 2 (1 and 3, one condition, ran once)
+    expect(page.get_by_test_id("study-table")).to_contain_text("case2_t2.0cm_L300cm")

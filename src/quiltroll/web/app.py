@@ -3,7 +3,6 @@ zip download; :func:`serve` (``quiltroll serve``)."""
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 from nicegui import app, background_tasks, ui
@@ -19,31 +18,6 @@ STATE: dict = {"queue": None, "runs_dir": None}
 
 STATUS_WORDS = {"queued": "waiting in the queue", "running": "running", "done": "finished",
                 "cancelled": "cancelled (results so far kept)", "failed": "failed"}
-
-
-def parse_duration(text: str) -> float | None:
-    """The run panel's simulated duration: blank for the scenario's (until wound), else a number > 0
-    (the message of ``quiltroll run --duration``)."""
-    t = (text or "").strip()
-    if not t:
-        return None
-    try:
-        v = float(t)
-    except ValueError:
-        v = math.nan
-    if not (math.isfinite(v) and v > 0):
-        raise ScenarioError("--duration", f"must be a number > 0; got {t!r}")
-    return v
-
-
-def parse_rows(text: str) -> tuple[int, ...]:
-    try:
-        vals = tuple(int(x) for x in text.split(","))
-    except ValueError:
-        vals = ()
-    if not vals or min(vals) < 2:
-        raise ScenarioError("--rows", f"must be comma-separated integers >= 2; got {text!r}")
-    return vals
 
 
 def _eta(job: jobs.Job) -> str:
@@ -114,6 +88,7 @@ def _page() -> None:
     with ui.tab_panels(tabs, value=t_edit).classes("w-full"):
         with ui.tab_panel(t_edit):
             ed = editor_mod.Editor()
+            ui.context.client.on_delete(ed.close)  # the tab's uploaded roof CSV goes with the tab
             with ui.row().classes("items-end gap-4"):
                 kind = ui.select({k: v for k, v in jobs.KINDS.items()}, value="run", label="job").props(
                     "data-testid=job-kind").classes("w-48")
@@ -135,8 +110,8 @@ def _page() -> None:
                     return
                 try:
                     ed.scenario()
-                    d = parse_duration(duration.value)
-                    options = {"rows": list(parse_rows(rows.value))} if kind.value == "convergence" else (
+                    d = safety.parse_duration(duration.value)
+                    options = {"rows": list(safety.parse_rows(rows.value))} if kind.value == "convergence" else (
                         {"grid": grid.value} if kind.value == "table2" else {})
                     csv = ed.csv_path if ed.values["greenhouse"]["profile"] == "points" else None
                     job = queue.submit(kind.value, ed.toml_text(), csv, d, options)

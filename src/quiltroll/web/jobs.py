@@ -104,8 +104,8 @@ def _work(job_id: str, kind: str, folder: str, duration_s: float | None, options
     out = Path(folder)
     updates.put((job_id, "started", time.time()))
     stop = _EventStop(stop_event)
-    if stop():
-        return {"status": "cancelled"}
+    if stop():  # cancelled while it waited (already handed to the pool, so not cancellable there)
+        return {"status": "cancelled", "before_start": True}
     if kind == "run":
         from quiltroll import cli
 
@@ -213,7 +213,9 @@ class JobQueue:
             if exc is None:
                 got = fut.result()
                 job.status = got["status"]
-                if job.kind == "run":
+                if got.get("before_start"):
+                    job.message = "cancelled before it started"
+                elif job.kind == "run":
                     job.message = f"stopped: {got['stop_reason']}"
                 elif got.get("interrupted") or got.get("not_run"):
                     job.message = (f"cut short: {', '.join(got['interrupted']) or 'none'}; "

@@ -8,6 +8,7 @@ naming the field, as the CLI's errors do.
 
 from __future__ import annotations
 
+import math
 import re
 import tomllib
 from pathlib import Path
@@ -92,6 +93,31 @@ def read_csv_upload(data: bytes, folder: str | Path, name: str) -> Path:
     path = folder / name
     tmp.replace(path)
     return path
+
+
+def parse_duration(text: str) -> float | None:
+    """The run panel's simulated duration: blank for the scenario's (until wound), else a number > 0
+    (the message of ``quiltroll run --duration``)."""
+    t = (text or "").strip()
+    if not t:
+        return None
+    try:
+        v = float(t)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and v > 0):
+        raise ScenarioError("--duration", f"must be a number > 0; got {t!r}")
+    return v
+
+
+def parse_rows(text: str) -> tuple[int, ...]:
+    try:
+        vals = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        vals = ()
+    if not vals or min(vals) < 2:
+        raise ScenarioError("--rows", f"must be comma-separated integers >= 2; got {text!r}")
+    return vals
 
 
 def message(exc: BaseException) -> str:

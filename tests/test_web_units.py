@@ -1,0 +1,203 @@
+"""The web app's parts without a browser: what the browser may send (safety), the editor's fields,
+the run folders, and the job queue over its process pool (no NiceGUI needed)."""
+
+from __future__ import annotations
+
+import io
+import json
+import time
+import zipfile
+
+import pytest
+
+from quiltroll import scenario
+from quiltroll.errors import ScenarioError
+from quiltroll.web import fields, jobs, runs, safety
+
+# --- path confinement ----------------------------------------------------------------------
+
+
+def test_run_folder_stays_directly_under_the_runs_folder(tmp_path):
+    assert safety.run_folder(tmp_path, "20261217-070000-run-abc123") == (tmp_path / "20261217-070000-run-abc123").resolve()
+    for name in ("..", ".", "../x", "a/b", "/etc", "", " a", "a b", "x" * 101, "a\nb", "~root", 12):
+        with pytest.raises(ScenarioError, match="^run: must be a run folder's name"):
+            safety.run_folder(tmp_path, name)
+
+
+def test_a_link_out_of_the_runs_folder_is_refused(tmp_path):
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    root = tmp_path / "runs"
+    root.mkdir()
+    (root / "escape").symlink_to(outside)
+    with pytest.raises(ScenarioError, match="directly under the runs folder"):
+        safety.run_folder(root, "escape")
+    assert [r.name for r in runs.listing(root)] == []  # and not listed
+
+
+# --- uploads -------------------------------------------------------------------------------
+
+
+def test_upload_size_limits():
+    assert safety.check_size(b"x" * 10, 10, "f") == b"x" * 10
+    with pytest.raises(ScenarioError, match="^f: must be at most 0 kB; got 0 kB"):
+        safety.check_size(b"x" * 11, 10, "f")
+    with pytest.raises(ScenarioError, match="^f: is empty"):
+        safety.check_size(b"", 10, "f")
+    with pytest.raises(ScenarioError, match="must be at most 64 kB"):
+        safety.read_toml_upload(b"#" * (safety.MAX_TOML_BYTES + 1))
+
+
+def test_toml_upload_is_parsed_and_names_no_server_file():
+    got = safety.read_toml_upload(b'[quilt]\nthickness_m = 0.02\n[greenhouse]\nprofile_csv = "/etc/passwd"\n'
+                                  b'[conditions.wet]\nkind = "wet"\n')
+    assert got == {"quilt": {"thickness_m": 0.02}, "greenhouse": {}}
+    with pytest.raises(ScenarioError, match="^scenario upload: malformed TOML: "):
+        safety.read_toml_upload(b"[quilt\n")
+    with pytest.raises(ScenarioError, match="^scenario upload: is not a text file"):
+        safety.read_toml_upload(b"\xff\xfe\x00")
+
+
+def test_csv_upload_checked_as_the_cli_checks_it_without_naming_server_paths(tmp_path):
+    good = b"y_m,z_m\n0,0\n1,0.9\n2,1.5\n"
+    path = safety.read_csv_upload(good, tmp_path, "profile.csv")
+    assert path.read_bytes() == good
+    cases = {b"a,b\n1,2\n": "needs a header with columns y_m,z_m",
+             b"y_m,z_m\n0,0\n1,x\n": "has a non-numeric value",
+             b"y_m,z_m\n0,0\n1,1\n2,1.2\n3,2.5\n": "roof must be convex",
+             b"y_m,z_m\n0,0\n": "needs at least 2 finite"}
+    for data, words in cases.items():
+        with pytest.raises(ScenarioError) as info:
+            safety.read_csv_upload(data, tmp_path / "s", "profile.csv")
+        msg = str(info.value)
+        assert msg.startswith("greenhouse.profile_csv: ") and words in msg
+        assert str(tmp_path) not in msg
+        assert not (tmp_path / "s" / "profile.csv").exists()
+    with pytest.raises(ScenarioError, match="must be at most 1024 kB"):
+        safety.read_csv_upload(b"y_m,z_m\n" + b"0" * safety.MAX_CSV_BYTES, tmp_path, "p.csv")
+
+
+def test_run_panel_inputs():
+    assert safety.parse_duration("") is None and safety.parse_duration(" 2.5 ") == 2.5
+    for bad in ("0", "-1", "nan", "inf", "x"):
+        with pytest.raises(ScenarioError, match="^--duration: must be a number > 0"):
+            safety.parse_duration(bad)
+    assert safety.parse_rows("35,70") == (35, 70)
+    with pytest.raises(ScenarioError, match="^--rows: "):
+        safety.parse_rows("35,x")
+
+
+def test_error_message_is_one_line():
+    assert safety.message(ValueError("a\nb")) == "ValueError: a\\nb"
+    assert safety.message(ScenarioError("quilt.rows", "must be 1")) == "quilt.rows: must be 1"
+
+
+# --- editor fields -------------------------------------------------------------------------
+
+
+def test_every_scenario_field_once_in_toml_order():
+    names = [s.name for s in fields.specs()]
+    d = scenario.load().to_dict()
+    assert names == [f"{sec}.{k}" for sec, vals in d.items() for k in vals]
+
+
+def test_field_message_is_the_cli_message(tmp_path):
+    # the editor's check and the CLI's loader give the same one line for a bad value of each kind
+    for sec, key, value, toml_value in (("quilt", "thickness_m", 0.001, "0.001"),
+                                        ("quilt", "rows", 2.5, "2.5"),
+                                        ("quilt", "rows", "many", '"many"'),
+                                        ("quilt", "grid", "half", '"half"'),
+                                        ("control", "enabled", 1, "1"),
+                                        ("numerics", "timestep_s", -1, "-1")):
+        f = tmp_path / "s.toml"
+        f.write_text(f"[{sec}]\n{key} = {toml_value}\n")
+        with pytest.raises(ScenarioError) as info:
+            scenario.load(f)
+        spec = next(s for s in fields.specs() if s.name == f"{sec}.{key}")
+        assert fields.check(spec, value) == str(info.value)
+
+
+def test_typed_text_is_read_as_toml_would_give_it():
+    assert fields.parse_text("0.02") == 0.02 and isinstance(fields.parse_text("35"), int)
+    assert fields.parse_text("auto") == "auto" and fields.parse_text('"auto"') == "auto"
+    spec = next(s for s in fields.specs() if s.name == "quilt.thickness_m")
+    assert fields.check(spec, fields.parse_text("abc")) == "quilt.thickness_m: must be a number; got 'abc'"
+    assert fields.check(spec, fields.parse_text(fields.to_text(0.015))) is None
+
+
+def test_help_and_allowed_values():
+    by = {s.name: s for s in fields.specs()}
+    assert by["quilt.thickness_m"].allowed == "[0.005, 0.5] m"
+    assert by["quilt.thickness_m"].note == "Table 2, case 1: thickness 1.5 cm"
+    assert by["greenhouse.ridge_slope_deg"].allowed == "[0, 90) deg"
+    assert by["quilt.rows"].allowed == 'an integer in [2, 2000] or "auto"'
+    assert by["greenhouse.profile"].allowed == "one of 'arc', 'points'"
+    # a note continued on the next, indented comment line
+    assert by["greenhouse.apron_m"].note.endswith("and its surplus lies there (docs/paper.md)")
+    assert sum(1 for s in by.values() if s.note) > 60
+
+
+def test_templates_resolve():
+    assert fields.template_names()[0] == fields.PAPER
+    for name in fields.template_names():
+        scenario.from_dict(fields.template_dict(name))
+    with pytest.raises(ScenarioError, match="^template: must be one of"):
+        fields.template_dict("/etc/passwd")
+
+
+# --- run folders ---------------------------------------------------------------------------
+
+
+def test_listing_kinds_and_zip(tmp_path):
+    run = tmp_path / "a-run"
+    run.mkdir()
+    (run / "timeseries.csv").write_text("t_s\n0\n")
+    (run / "summary.json").write_text(json.dumps({"stop_reason": "wound"}))
+    (run / "snapshots").mkdir()
+    (run / "snapshots" / "s.png").write_bytes(b"png")
+    (run / "link").symlink_to("/etc/hostname")
+    (tmp_path / "b-size").mkdir()
+    (tmp_path / "b-size" / "sizing.json").write_text("{}")
+    (tmp_path / "c-empty").mkdir()
+    (tmp_path / "bad name").mkdir()
+    kinds = {r.name: (r.kind, r.status) for r in runs.listing(tmp_path)}
+    assert kinds == {"a-run": ("run", "wound"), "b-size": ("size", ""), "c-empty": ("incomplete", "")}
+    with zipfile.ZipFile(io.BytesIO(runs.zip_bytes(run))) as zf:
+        assert sorted(zf.namelist()) == ["a-run/snapshots/s.png", "a-run/summary.json", "a-run/timeseries.csv"]
+
+
+# --- the job queue -------------------------------------------------------------------------
+
+QUICK = '[greenhouse]\napron_m = 0.0\n[quilt]\nlength_m = 2.0\ngrid = "reduced"\n'
+
+
+def _wait(q, job, timeout=120):
+    deadline = time.time() + timeout
+    while job.active and time.time() < deadline:
+        q.poll()
+        time.sleep(0.1)
+    q.poll()
+    assert not job.active, f"job still {job.status} after {timeout} s"
+
+
+def test_job_queue_runs_reports_progress_and_takes_a_queued_job_off(tmp_path):
+    sc = tmp_path / "quick.toml"
+    sc.write_text(QUICK)
+    toml = scenario.load(sc).dumps()
+    q = jobs.JobQueue(tmp_path / "runs", workers=1)
+    try:
+        first = q.submit("run", toml, duration_s=2.0)
+        second = q.submit("run", toml, duration_s=2.0)  # waits for the one worker
+        q.cancel(second.id)
+        _wait(q, first)
+        _wait(q, second)
+        assert first.status == "done" and first.message == "stopped: duration"
+        assert first.t_s == pytest.approx(2.0) and first.total_s == pytest.approx(2.0)
+        s = json.loads((tmp_path / "runs" / first.name / "summary.json").read_text())
+        assert len(first.torque_points) == len(first.t_points) == 200  # every record, 10 ms apart
+        assert max(first.torque_points) == pytest.approx(s["max_torque_Nm"])
+        assert second.status == "cancelled"
+        assert runs.kind_of(tmp_path / "runs" / second.name) == "incomplete"
+        assert json.loads((tmp_path / "runs" / second.name / jobs.META).read_text())["status"] == "cancelled"
+    finally:
+        q.shutdown()
