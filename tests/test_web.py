@@ -309,6 +309,11 @@ def test_upload_roof_csv_and_toml_round_trip(page, tmp_path):
     expect(page.get_by_test_id("csv-error")).to_have_text("")
     expect(page.get_by_test_id("start")).to_be_enabled()
     _shot(page, "roof_csv")
+    # a run on the uploaded roof: the CSV travels into the run folder beside its scenario
+    _choose(page, "quilt.grid", "reduced")
+    job = _start(page, "1")
+    expect(job.get_by_test_id("job-state")).to_have_text("finished (stopped: duration)", timeout=90_000)
+    page.get_by_test_id("tab-scenario").click()
     # the TOML downloaded names the upload by its plain name (no server path), and loads back
     _fill(page, "quilt.thickness_m", "0.018")
     with page.expect_download() as dl:

@@ -187,10 +187,13 @@ def test_job_queue_runs_reports_progress_and_takes_a_queued_job_off(tmp_path):
     q = jobs.JobQueue(tmp_path / "runs", workers=1)
     try:
         first = q.submit("run", toml, duration_s=2.0)
-        second = q.submit("run", toml, duration_s=2.0)  # waits for the one worker
+        queued = q.submit("run", toml, duration_s=1.0)  # waits for the one worker (another tab's job)
+        second = q.submit("run", toml, duration_s=2.0)
         q.cancel(second.id)
         _wait(q, first)
+        _wait(q, queued)
         _wait(q, second)
+        assert queued.status == "done" and queued.started >= first.ended - 0.5  # one after the other
         assert first.status == "done" and first.message == "stopped: duration"
         assert first.t_s == pytest.approx(2.0) and first.total_s == pytest.approx(2.0)
         s = json.loads((tmp_path / "runs" / first.name / "summary.json").read_text())
@@ -199,5 +202,21 @@ def test_job_queue_runs_reports_progress_and_takes_a_queued_job_off(tmp_path):
         assert second.status == "cancelled"
         assert runs.kind_of(tmp_path / "runs" / second.name) == "incomplete"
         assert json.loads((tmp_path / "runs" / second.name / jobs.META).read_text())["status"] == "cancelled"
+    finally:
+        q.shutdown()
+
+
+def test_job_queue_runs_a_convergence_study(tmp_path):
+    sc = tmp_path / "quick.toml"
+    sc.write_text(QUICK)
+    q = jobs.JobQueue(tmp_path / "runs", workers=1)
+    try:
+        job = q.submit("convergence", scenario.load(sc).dumps(), duration_s=0.5, options={"rows": [20, 30]})
+        _wait(q, job)
+        assert job.status == "done", job.message
+        folder = tmp_path / "runs" / job.name
+        assert runs.kind_of(folder) == "convergence"
+        table = (folder / "convergence.csv").read_text().splitlines()
+        assert len(table) == 1 + 4  # uniform and roll gradings x 20 and 30 rows
     finally:
         q.shutdown()
