@@ -220,3 +220,23 @@ def test_job_queue_runs_a_convergence_study(tmp_path):
         assert len(table) == 1 + 4  # uniform and roll gradings x 20 and 30 rows
     finally:
         q.shutdown()
+
+
+def test_serve_options_are_refused_in_one_line(tmp_path, capsys):
+    from quiltroll import cli
+
+    def code(argv):  # argparse's refusals exit, the others return
+        try:
+            return cli.main(argv)
+        except SystemExit as exc:
+            return exc.code
+
+    a_file = tmp_path / "f"
+    a_file.write_text("")
+    for argv, words in ((["serve", "--port", "x"], "--port: must be an integer in [1, 65535]; got 'x'"),
+                        (["serve", "--port", "70000"], "--port: must be an integer in [1, 65535]"),
+                        (["serve", "--jobs", "0"], "--jobs: must be an integer >= 1"),
+                        (["serve", "--runs", str(a_file)], f"--runs: must be a folder (new or existing); {a_file} is a file")):
+        assert code(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("quiltroll: error: ") and words in err and err.count("\n") == 1
