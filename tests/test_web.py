@@ -412,3 +412,14 @@ def test_table2_study_lists_its_cases(page):
     rows = page.get_by_test_id("study-table").locator("tbody tr")
     expect(rows).to_have_count(4)  # the four cases of Table 2 (1 and 3, one condition, ran once)
     expect(page.get_by_test_id("study-table")).to_contain_text("case2_t2.0cm_L300cm")
+
+
+def test_an_oversized_upload_is_refused_before_it_is_read(server):
+    # whatever the browser's uploader allows, the server reads no upload over the largest file
+    req = urllib.request.Request(server + "_nicegui/client/x/upload/1", data=b"0" * (2 * 1024 * 1024),
+                                 method="POST", headers={"Content-Type": "application/octet-stream"})
+    with pytest.raises(urllib.error.HTTPError) as info:
+        urllib.request.urlopen(req, timeout=10)
+    body = info.value.read().decode()
+    assert info.value.code == 413
+    assert body == "upload: must be at most 1088 kB; got 2048 kB\n"

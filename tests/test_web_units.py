@@ -240,3 +240,12 @@ def test_serve_options_are_refused_in_one_line(tmp_path, capsys):
         assert code(argv) == 2
         err = capsys.readouterr().err
         assert err.startswith("quiltroll: error: ") and words in err and err.count("\n") == 1
+
+
+def test_upload_requests_refused_by_length():
+    big = str(safety.MAX_UPLOAD_REQUEST_BYTES + 1)
+    assert safety.upload_request_refusal("POST", "/_nicegui/client/a/upload/3", big).startswith(
+        "upload: must be at most")
+    assert safety.upload_request_refusal("POST", "/_nicegui/client/a/upload/3", None) == "upload: needs a Content-Length"
+    assert safety.upload_request_refusal("POST", "/_nicegui/client/a/upload/3", "1000") is None
+    assert safety.upload_request_refusal("GET", "/download/x.zip", None) is None

@@ -195,6 +195,27 @@ async def _download(request: Request) -> Response:
                     headers={"Content-Disposition": f'attachment; filename="{folder.name}.zip"'})
 
 
+class UploadLimit:
+    """ASGI middleware: an upload request longer than the largest accepted file (or of no stated
+    length) is answered 413 / 411 in one line before its body is read (NiceGUI's uploader limits
+    only what the browser sends)."""
+
+    def __init__(self, app):
+        self.app = app
+
+    async def __call__(self, scope, receive, send):
+        if scope["type"] == "http":
+            headers = dict(scope.get("headers") or [])
+            length = headers.get(b"content-length")
+            why = safety.upload_request_refusal(scope.get("method", ""), scope.get("path", ""),
+                                                None if length is None else length.decode("latin-1"))
+            if why is not None:
+                code = 411 if "Content-Length" in why else 413
+                await PlainTextResponse(f"{why}\n", status_code=code)(scope, receive, send)
+                return
+        await self.app(scope, receive, send)
+
+
 async def _poll_forever() -> None:
     import asyncio
 
@@ -221,6 +242,7 @@ def serve(host: str, port: int, runs_dir: str | Path, workers: int = 1) -> None:
     app.on_startup(startup)
     app.on_shutdown(shutdown)
     app.add_api_route("/download/{name}.zip", _download, methods=["GET"])
+    app.add_middleware(UploadLimit)
     ui.page("/")(_page)
     print(f"quiltroll web app on http://{host}:{port} (runs in {STATE['runs_dir']}, {workers} worker(s)); "
           f"Ctrl-C stops it", flush=True)

@@ -185,6 +185,7 @@ class Editor:
 
     async def _upload_toml(self, e) -> None:
         try:
+            safety.check_length(e.file.size(), safety.MAX_TOML_BYTES, "scenario upload")  # before reading it
             data = safety.read_toml_upload(await e.file.read())
             self.set_values(data)
             ui.notify(f"loaded {e.file.name}")
@@ -195,6 +196,7 @@ class Editor:
 
     async def _upload_csv(self, e) -> None:
         try:
+            safety.check_length(e.file.size(), safety.MAX_CSV_BYTES, "greenhouse.profile_csv")
             safety.read_csv_upload(await e.file.read(), self.folder, fields.UPLOADED_CSV)
         except ScenarioError as exc:
             ui.notify(str(exc), type="negative", multi_line=True)

@@ -21,6 +21,10 @@ MAX_TOML_BYTES = 64 * 1024
 MAX_CSV_BYTES = 1024 * 1024
 """Largest roof profile CSV accepted (1 MB: some 40 000 points ``y_m,z_m``)."""
 
+MAX_UPLOAD_REQUEST_BYTES = MAX_CSV_BYTES + 64 * 1024
+"""Largest upload request the server reads at all (the largest file plus the multipart framing):
+the browser's own limit is the uploader's, this one holds for any client."""
+
 RUN_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")
 """A run folder's name: letters, digits, ``.``, ``_``, ``-``; no separator, not ``..``."""
 
@@ -38,14 +42,32 @@ def run_folder(runs_dir: str | Path, name: str) -> Path:
     return path
 
 
+def upload_request_refusal(method: str, path: str, content_length: str | None) -> str | None:
+    """Why an HTTP request that uploads a file is refused before it is read (None: let it in):
+    one without a length, or longer than :data:`MAX_UPLOAD_REQUEST_BYTES`."""
+    if method != "POST" or "/upload/" not in path:
+        return None
+    if content_length is None or not content_length.isdigit():
+        return "upload: needs a Content-Length"
+    if int(content_length) > MAX_UPLOAD_REQUEST_BYTES:
+        return (f"upload: must be at most {MAX_UPLOAD_REQUEST_BYTES // 1024} kB; "
+                f"got {int(content_length) // 1024} kB")
+    return None
+
+
+def check_length(n: int, limit: int, what: str) -> None:
+    """An upload of ``n`` bytes must be at most ``limit`` bytes and not empty."""
+    if n == 0:
+        raise ScenarioError(what, "is empty")
+    if n > limit:
+        raise ScenarioError(what, f"must be at most {limit // 1024} kB; got {n // 1024} kB")
+
+
 def check_size(data: bytes, limit: int, what: str) -> bytes:
     """``data`` if it is at most ``limit`` bytes and not empty."""
     if not isinstance(data, (bytes, bytearray)):
         raise ScenarioError(what, "must be an uploaded file")
-    if len(data) == 0:
-        raise ScenarioError(what, "is empty")
-    if len(data) > limit:
-        raise ScenarioError(what, f"must be at most {limit // 1024} kB; got {len(data) // 1024} kB")
+    check_length(len(data), limit, what)
     return bytes(data)
 
 
