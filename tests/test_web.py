@@ -268,6 +268,18 @@ def test_run_progress_plot_summary_equal_the_cli_and_zip(page, tmp_path):
             assert f"{top}/{f}" in names
         # the same records as the CLI's run, to the last digit
         assert zf.read(f"{top}/timeseries.csv") == (cli_dir / "timeseries.csv").read_bytes()
+    # the side-view animation: a queued job, then shown with the run
+    page.get_by_test_id("animate").click()
+    anim = _last_job(page)
+    expect(anim.get_by_test_id("job-state")).to_have_text("finished", timeout=90_000)
+    anim.get_by_test_id("job-show").click()
+    img = page.get_by_test_id("animation")
+    expect(img).to_be_visible()
+    src = img.locator("img").get_attribute("src")  # served from the run folder by name: /media/NAME/FILE
+    _shot(page, "animation")
+    with urllib.request.urlopen(page.url.split("#")[0].rstrip("/") + src, timeout=10) as r:
+        gif = r.read()
+    assert gif[:6] in (b"GIF87a", b"GIF89a") and len(gif) > 1000
 
 
 def test_cancel_keeps_partial_results(page):

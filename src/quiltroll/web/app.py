@@ -7,7 +7,7 @@ from pathlib import Path
 
 from nicegui import app, background_tasks, ui
 from starlette.requests import Request
-from starlette.responses import PlainTextResponse, Response
+from starlette.responses import FileResponse, PlainTextResponse, Response
 
 from quiltroll.errors import ScenarioError
 from quiltroll.web import editor as editor_mod
@@ -60,8 +60,9 @@ class JobCard:
                 self.n_points = len(j.t_points)
                 self.plot.update_figure(figures.live(j.t_points, j.torque_points))
         else:
-            self.text.set_text(f"wall {j.elapsed_s:.0f} s (a study's cases run one after the other; "
-                               f"no per-case progress is reported)")
+            what = ("" if j.kind == "animation" else
+                    " (a study's cases run one after the other; no per-case progress is reported)")
+            self.text.set_text(f"wall {j.elapsed_s:.0f} s{what}")
             if j.status == "running":
                 self.bar.props("indeterminate")
             else:
@@ -82,7 +83,10 @@ def _page() -> None:
 
     def show_result(name: str) -> None:
         refresh_list()
-        picker.value = name
+        if picker.value == name:
+            render_one(name)  # the same run again (e.g. now with its animation): no change event
+        else:
+            picker.value = name
         tabs.set_value(t_res)
 
     with ui.tab_panels(tabs, value=t_edit).classes("w-full"):
@@ -151,9 +155,18 @@ def _page() -> None:
             return
         with result_box:
             try:
-                results.show(runs_dir, name)
+                results.show(runs_dir, name, on_animate=animate)
             except Exception as exc:  # noqa: BLE001 -- a broken folder: say what, never a traceback
                 ui.label(f"cannot show {name}: {safety.message(exc)}").classes("text-negative")
+
+    def animate(name: str) -> None:
+        try:
+            queue.animate(name)
+        except ScenarioError as exc:
+            ui.notify(str(exc), type="negative")
+            return
+        ui.notify(f"animation of {name} queued")
+        tabs.set_value(t_runs)
 
     def render_overlay() -> None:
         result_box.clear()
@@ -216,6 +229,18 @@ class UploadLimit:
         await self.app(scope, receive, send)
 
 
+async def _media(request: Request) -> Response:
+    """``/media/NAME/FILE``: a picture the web app made in run folder NAME (only those names)."""
+    name, file = request.path_params.get("name", ""), request.path_params.get("file", "")
+    try:
+        folder = safety.run_folder(STATE["runs_dir"], name)
+    except ScenarioError as exc:
+        return PlainTextResponse(f"{exc}\n", status_code=400)
+    if file != jobs.ANIMATION or not (folder / file).is_file():
+        return PlainTextResponse(f"media: no {file!r} in run {name!r}\n", status_code=404)
+    return FileResponse(folder / file, media_type="image/gif")
+
+
 async def _poll_forever() -> None:
     import asyncio
 
@@ -242,6 +267,7 @@ def serve(host: str, port: int, runs_dir: str | Path, workers: int = 1) -> None:
     app.on_startup(startup)
     app.on_shutdown(shutdown)
     app.add_api_route("/download/{name}.zip", _download, methods=["GET"])
+    app.add_api_route("/media/{name}/{file}", _media, methods=["GET"])
     app.add_middleware(UploadLimit)
     ui.page("/")(_page)
     print(f"quiltroll web app on http://{host}:{port} (runs in {STATE['runs_dir']}, {workers} worker(s)); "

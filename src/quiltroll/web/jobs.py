@@ -31,10 +31,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from quiltroll import atomic
+from quiltroll.errors import ScenarioError
 from quiltroll.web import safety
 
 KINDS = {"run": "run", "convergence": "convergence study", "table2": "Table 2 study", "size": "sizing"}
-"""Job kinds -> what the page calls them."""
+"""Job kinds started from the scenario -> what the page calls them."""
+
+ANIMATION = "animation_side.gif"
+"""The side-view animation an ``animation`` job adds to a run folder (the roll close-up along the
+shaft axis, one frame per saved state, time, torque and slope overlaid; :func:`quiltroll.render.video`)."""
 
 INPUT = "input.toml"
 """The scenario a job was started with, as the editor gave it, in the job's run folder."""
@@ -106,6 +111,11 @@ def _work(job_id: str, kind: str, folder: str, duration_s: float | None, options
     stop = _EventStop(stop_event)
     if stop():  # cancelled while it waited (already handed to the pool, so not cancellable there)
         return {"status": "cancelled", "before_start": True}
+    if kind == "animation":
+        from quiltroll import render
+
+        render.video(render.Replay.from_dir(out), out / ANIMATION, fps=5.0, width=480, height=360, view="side")
+        return {"status": "done"}
     if kind == "run":
         from quiltroll import cli
 
@@ -191,18 +201,30 @@ class JobQueue:
         job = Job(id=uuid.uuid4().hex, kind=kind, name=name, label=label or KINDS[kind])
         write_meta(folder, kind=kind, label=job.label, duration_s=duration_s, options=options, status="queued",
                    submitted=job.submitted)
+        return self._enqueue(job, folder, duration_s, options)
+
+    def _enqueue(self, job: Job, folder: Path, duration_s: float | None, options: dict) -> Job:
         event = self._manager.Event()
+        args = (_work, job.id, job.kind, str(folder), duration_s, options, self._updates, event)
         with self._lock:
             self.jobs[job.id] = job
             self._events[job.id] = event
             try:
-                fut = self._pool.submit(_work, job.id, kind, str(folder), duration_s, options, self._updates, event)
-            except BrokenProcessPool:
+                fut = self._pool.submit(*args)
+            except BrokenProcessPool:  # a worker died (it would have said why in the server's log)
                 self._pool = self._new_pool()
-                fut = self._pool.submit(_work, job.id, kind, str(folder), duration_s, options, self._updates, event)
+                fut = self._pool.submit(*args)
             self._futures[job.id] = fut
         fut.add_done_callback(lambda f, j=job: self._finished(j, f))
         return job
+
+    def animate(self, name: str) -> Job:
+        """Queue the side-view animation of run folder ``name`` (a name under the runs folder)."""
+        folder = safety.run_folder(self.runs_dir, name)
+        if not (folder / "states.npz").exists():
+            raise ScenarioError("run", f"{name} has no saved states (states.npz) to animate")
+        job = Job(id=uuid.uuid4().hex, kind="animation", name=name, label="side-view animation")
+        return self._enqueue(job, folder, None, {})
 
     def _finished(self, job: Job, fut) -> None:
         job.ended = time.time()
@@ -226,7 +248,7 @@ class JobQueue:
                     with self._lock:
                         self._pool = self._new_pool()
         folder = self.runs_dir / job.name
-        if folder.is_dir():
+        if folder.is_dir() and job.kind != "animation":  # an animation leaves its run's state alone
             write_meta(folder, status=job.status, message=job.message)
 
     def cancel(self, job_id: str) -> Job | None:

@@ -11,7 +11,7 @@ import pandas as pd
 from nicegui import ui
 
 from quiltroll import report
-from quiltroll.web import figures, runs, safety
+from quiltroll.web import figures, jobs, runs, safety
 
 SUMMARY_KEYS = (
     ("max_torque_Nm", "peak drive torque", "N m"), ("t_at_max_s", "time of the peak", "s"),
@@ -44,7 +44,17 @@ def _zip_link(name: str) -> None:
     ui.link("download the whole run folder (zip)", f"/download/{name}.zip").props("data-testid=zip-link download")
 
 
-def show_run(folder: Path) -> None:
+def _animation(folder: Path, on_animate) -> None:
+    ui.label("side-view animation (the roll along the shaft axis)").classes("text-bold")
+    if (folder / jobs.ANIMATION).exists():
+        ui.image(f"/media/{folder.name}/{jobs.ANIMATION}").style("width: 480px").props(
+            f"alt={jobs.ANIMATION} data-testid=animation")
+    elif (folder / "states.npz").exists() and on_animate is not None:
+        ui.button("make the animation (a queued job)", icon="movie",
+                  on_click=lambda: on_animate(folder.name)).props("data-testid=animate")
+
+
+def show_run(folder: Path, on_animate=None) -> None:
     s = runs.summary(folder)
     ts = runs.timeseries(folder)
     ui.label(f"run {folder.name}: {report.stop_words(s['stop_reason'])}").classes("text-lg").props(
@@ -66,6 +76,7 @@ def show_run(folder: Path) -> None:
                     "w-full").props("data-testid=torque-plot")
             else:
                 ui.label("no records (the run stopped before its first record)")
+    _animation(folder, on_animate)
     pics = runs.pictures(folder)
     if pics:
         ui.label("side view and snapshots").classes("text-bold")
@@ -118,15 +129,16 @@ def show_sizing(folder: Path) -> None:
         _png(png, "48%")
 
 
-def show(runs_dir: Path, name: str) -> None:
-    """Render run folder ``name`` (a name from :func:`runs.listing`) into the current container."""
+def show(runs_dir: Path, name: str, on_animate=None) -> None:
+    """Render run folder ``name`` (a name from :func:`runs.listing`) into the current container;
+    ``on_animate(name)`` queues a run's animation."""
     folder = safety.run_folder(runs_dir, name)
     if not folder.is_dir():
         ui.label(f"run: no run named {name!r}").classes("text-negative")
         return
     kind = runs.kind_of(folder)
     if kind == "run":
-        show_run(folder)
+        show_run(folder, on_animate)
     elif kind in ("table2", "convergence"):
         show_study(folder, kind)
     elif kind == "size":
