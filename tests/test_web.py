@@ -234,6 +234,14 @@ def test_invalid_value_shows_the_cli_message_and_blocks_the_run(page, tmp_path, 
     expect(_message(page, "quilt.length_m")).to_contain_text("quilt.length_m: must be in (0, ")
     _fill(page, "quilt.length_m", "3.0")
     expect(page.get_by_test_id("start")).to_be_enabled()
+    # the run panel's duration, refused as `quiltroll run --duration -1` refuses it; nothing starts
+    with pytest.raises(SystemExit):
+        cli.main(["run", "--duration", "-1"])
+    cli_duration = capsys.readouterr().err.strip().removeprefix("quiltroll: error: ").split(" (see ")[0]
+    _fill(page, "duration", "-1")
+    page.get_by_test_id("start").click()
+    expect(_message(page, "duration")).to_have_text(cli_duration)
+    expect(page.get_by_test_id("tab-scenario")).to_have_attribute("aria-selected", "true")
 
 
 def test_run_progress_plot_summary_equal_the_cli_and_zip(page, tmp_path):
@@ -435,3 +443,29 @@ def test_an_oversized_upload_is_refused_before_it_is_read(server):
     body = info.value.read().decode()
     assert info.value.code == 413
     assert body == "upload: must be at most 1088 kB; got 2048 kB\n"
+
+
+def test_ctrl_c_on_the_server_stops_a_running_job_which_keeps_its_results(browser, tmp_path):
+    import signal
+
+    if _IMPORT_ERROR:
+        _missing(_IMPORT_ERROR)
+    runs = tmp_path / "runs"
+    proc, url = _start_server(runs)
+    try:
+        ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
+        pg = ctx.new_page()
+        pg.set_default_timeout(30_000)
+        pg.goto(url)
+        job = _start(pg, "30")  # the full 10-column grid, as in the cancel test
+        expect(job.get_by_test_id("job-progress")).not_to_contain_text("simulated 0.0 s", timeout=60_000)
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=60) == 130
+        ctx.close()
+    finally:
+        if proc.poll() is None:
+            _stop_server(proc)
+    (folder,) = runs.iterdir()
+    s = json.loads((folder / "summary.json").read_text())
+    assert s["stop_reason"] == "interrupted" and 0.0 < s["sim_s"] < 30.0
+    assert json.loads((folder / "web.json").read_text())["status"] == "cancelled"

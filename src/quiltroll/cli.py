@@ -180,7 +180,12 @@ def _cmd_serve(args) -> int:
     runs = Path(args.runs)
     if runs.exists() and not runs.is_dir():
         raise ScenarioError("--runs", f"must be a folder (new or existing); {runs} is a file")
-    app.serve(args.host, args.port, runs, workers=args.jobs)
+    try:
+        app.serve(args.host, args.port, runs, workers=args.jobs)
+    except KeyboardInterrupt:  # uvicorn re-raises the Ctrl-C it handled, after the shutdown
+        print(f"quiltroll serve stopped; running jobs stopped at their next record and kept their results "
+              f"in {runs}", file=sys.stderr)
+        return 130
     return 0
 
 

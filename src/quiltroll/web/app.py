@@ -123,6 +123,9 @@ def _page() -> None:
                     duration.error = str(exc) if exc.field == "--duration" else None
                     ui.notify(str(exc), type="negative", multi_line=True)
                     return
+                except Exception as exc:  # noqa: BLE001 -- e.g. a job kind no form offers: one line, no traceback
+                    ui.notify(safety.message(exc), type="negative", multi_line=True)
+                    return
                 duration.error = None
                 ui.notify(f"{jobs.KINDS[job.kind]} {job.name} queued")
                 tabs.set_value(t_runs)
