@@ -435,13 +435,21 @@ def test_table2_study_lists_its_cases(page):
 
 
 def test_an_oversized_upload_is_refused_before_it_is_read(server):
-    # whatever the browser's uploader allows, the server reads no upload over the largest file
-    req = urllib.request.Request(server + "_nicegui/client/x/upload/1", data=b"0" * (2 * 1024 * 1024),
-                                 method="POST", headers={"Content-Type": "application/octet-stream"})
-    with pytest.raises(urllib.error.HTTPError) as info:
-        urllib.request.urlopen(req, timeout=10)
-    body = info.value.read().decode()
-    assert info.value.code == 413
+    # whatever the browser's uploader allows, the server reads no upload over the largest file: the
+    # answer comes on the headers alone, before any of the 2 MB announced is sent
+    import http.client
+    from urllib.parse import urlsplit
+
+    u = urlsplit(server)
+    conn = http.client.HTTPConnection(u.hostname, u.port, timeout=10)
+    conn.putrequest("POST", "/_nicegui/client/x/upload/1")
+    conn.putheader("Content-Type", "application/octet-stream")
+    conn.putheader("Content-Length", str(2 * 1024 * 1024))
+    conn.endheaders()
+    r = conn.getresponse()
+    body = r.read().decode()
+    conn.close()
+    assert r.status == 413
     assert body == "upload: must be at most 1088 kB; got 2048 kB\n"
 
 

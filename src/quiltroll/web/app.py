@@ -1,72 +1,19 @@
-"""The web app's page and routes: editor, runs (start, live progress, cancel), results; the
-zip download; :func:`serve` (``quiltroll serve``)."""
+"""The web app's page: editor, runs (start, live progress, cancel), results; and :func:`serve`
+(``quiltroll serve``), which adds the routes of :mod:`quiltroll.web.routes`."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from nicegui import app, background_tasks, ui
-from starlette.requests import Request
-from starlette.responses import FileResponse, PlainTextResponse, Response
 
 from quiltroll.errors import ScenarioError
 from quiltroll.web import editor as editor_mod
-from quiltroll.web import figures, jobs, results, runs, safety
+from quiltroll.web import jobs, results, routes, runs, safety
+from quiltroll.web.cards import JobCard
 
 STATE: dict = {"queue": None, "runs_dir": None}
 """The server's one job queue and runs folder (shared by every tab: one queue for all)."""
-
-STATUS_WORDS = {"queued": "waiting in the queue", "running": "running", "done": "finished",
-                "cancelled": "cancelled (results so far kept)", "failed": "failed"}
-
-
-def _eta(job: jobs.Job) -> str:
-    eta = job.eta_s
-    return "-" if eta is None else f"{eta:.0f} s"
-
-
-class JobCard:
-    """One job's card: state, simulated time, torque so far, ETA, live plot, cancel."""
-
-    def __init__(self, job: jobs.Job, on_show):
-        self.job = job
-        self.n_points = -1
-        with ui.card().classes("w-full").props(f"data-testid=job-{job.name}") as self.card:
-            with ui.row().classes("items-center gap-4 w-full"):
-                ui.label(f"{job.label}: {job.name}").classes("text-bold")
-                self.state = ui.label("").props("data-testid=job-state")
-                ui.space()
-                self.cancel = ui.button("cancel", icon="stop", color="negative",
-                                        on_click=lambda: STATE["queue"].cancel(job.id)).props("data-testid=job-cancel")
-                self.show = ui.button("show results", on_click=lambda: on_show(job.name)).props(
-                    "data-testid=job-show")
-            self.bar = ui.linear_progress(value=0.0, show_value=False).props("instant-feedback")
-            self.text = ui.label("").props("data-testid=job-progress")
-            self.plot = ui.plotly(figures.live([], [])).classes("w-full") if job.kind == "run" else None
-        self.update()
-
-    def update(self) -> None:
-        j = self.job
-        self.state.set_text(STATUS_WORDS.get(j.status, j.status) + (f" ({j.message})" if j.message else ""))
-        self.cancel.set_visibility(j.active)
-        self.show.set_visibility(not j.active and j.status != "failed")
-        if j.kind == "run":
-            total = f"{j.total_s:.1f}" if j.total_s else "?"
-            tq = f"{j.torque_points[-1]:.2f} N m" if j.torque_points else "-"
-            self.text.set_text(f"simulated {j.t_s:.1f} s of {total} s; torque now {tq}; wall {j.elapsed_s:.0f} s; "
-                               f"ETA {_eta(j)}")
-            self.bar.set_value(min(j.t_s / j.total_s, 1.0) if j.total_s else 0.0)
-            if self.plot is not None and len(j.t_points) != self.n_points:
-                self.n_points = len(j.t_points)
-                self.plot.update_figure(figures.live(j.t_points, j.torque_points))
-        else:
-            what = ("" if j.kind == "animation" else
-                    " (a study's cases run one after the other; no per-case progress is reported)")
-            self.text.set_text(f"wall {j.elapsed_s:.0f} s{what}")
-            if j.status == "running":
-                self.bar.props("indeterminate")
-            else:
-                self.bar.props(remove="indeterminate")
 
 
 def _page() -> None:
@@ -184,7 +131,7 @@ def _page() -> None:
             card = cards.get(job.id)
             if card is None:
                 with job_box:
-                    cards[job.id] = JobCard(job, show_result)
+                    cards[job.id] = JobCard(job, show_result, queue.cancel)
             else:
                 was_active = card.cancel.visible
                 card.update()
@@ -193,55 +140,6 @@ def _page() -> None:
 
     refresh_list()
     ui.timer(0.5, tick)
-
-
-async def _download(request: Request) -> Response:
-    """``/download/NAME.zip``: the run folder NAME (a name under --runs, nothing else) as a zip."""
-    name = request.path_params.get("name", "")
-    try:
-        folder = safety.run_folder(STATE["runs_dir"], name)
-        if not folder.is_dir():
-            return PlainTextResponse(f"run: no run folder named {name!r}\n", status_code=404)
-        data = runs.zip_bytes(folder)
-    except ScenarioError as exc:
-        return PlainTextResponse(f"{exc}\n", status_code=400)
-    except Exception as exc:  # noqa: BLE001 -- one line, never a traceback
-        return PlainTextResponse(f"{safety.message(exc)}\n", status_code=500)
-    return Response(data, media_type="application/zip",
-                    headers={"Content-Disposition": f'attachment; filename="{folder.name}.zip"'})
-
-
-class UploadLimit:
-    """ASGI middleware: an upload request longer than the largest accepted file (or of no stated
-    length) is answered 413 / 411 in one line before its body is read (NiceGUI's uploader limits
-    only what the browser sends)."""
-
-    def __init__(self, app):
-        self.app = app
-
-    async def __call__(self, scope, receive, send):
-        if scope["type"] == "http":
-            headers = dict(scope.get("headers") or [])
-            length = headers.get(b"content-length")
-            why = safety.upload_request_refusal(scope.get("method", ""), scope.get("path", ""),
-                                                None if length is None else length.decode("latin-1"))
-            if why is not None:
-                code = 411 if "Content-Length" in why else 413
-                await PlainTextResponse(f"{why}\n", status_code=code)(scope, receive, send)
-                return
-        await self.app(scope, receive, send)
-
-
-async def _media(request: Request) -> Response:
-    """``/media/NAME/FILE``: a picture the web app made in run folder NAME (only those names)."""
-    name, file = request.path_params.get("name", ""), request.path_params.get("file", "")
-    try:
-        folder = safety.run_folder(STATE["runs_dir"], name)
-    except ScenarioError as exc:
-        return PlainTextResponse(f"{exc}\n", status_code=400)
-    if file != jobs.ANIMATION or not (folder / file).is_file():
-        return PlainTextResponse(f"media: no {file!r} in run {name!r}\n", status_code=404)
-    return FileResponse(folder / file, media_type="image/gif")
 
 
 async def _poll_forever() -> None:
@@ -269,9 +167,10 @@ def serve(host: str, port: int, runs_dir: str | Path, workers: int = 1) -> None:
 
     app.on_startup(startup)
     app.on_shutdown(shutdown)
-    app.add_api_route("/download/{name}.zip", _download, methods=["GET"])
-    app.add_api_route("/media/{name}/{file}", _media, methods=["GET"])
-    app.add_middleware(UploadLimit)
+    routes.RUNS_DIR["path"] = STATE["runs_dir"]
+    app.add_api_route("/download/{name}.zip", routes.download, methods=["GET"])
+    app.add_api_route("/media/{name}/{file}", routes.media, methods=["GET"])
+    app.add_middleware(routes.UploadLimit)
     ui.page("/")(_page)
     print(f"quiltroll web app on http://{host}:{port} (runs in {STATE['runs_dir']}, {workers} worker(s)); "
           f"Ctrl-C stops it", flush=True)

@@ -43,8 +43,15 @@ def torque(ts: dict, theory: dict | None = None, title: str = "") -> dict:
     return {"data": data, "layout": layout, "config": {"displaylogo": False}}
 
 
+LIVE_POINTS = 2000
+"""Most points of the live plot, resent every half second while a job runs (every k-th record;
+the results view plots them all)."""
+
+
 def live(t_s: list[float], torque_Nm: list[float]) -> dict:
-    """The torque so far of a running job."""
+    """The torque so far of a running job (at most :data:`LIVE_POINTS` points)."""
+    k = max(1, -(-len(t_s) // LIVE_POINTS))
+    t_s, torque_Nm = t_s[::k], torque_Nm[::k]
     return {"data": [{"type": "scatter", "mode": "lines", "name": "drive torque [N m]", **_xy(t_s, torque_Nm)}],
             "layout": {"height": 260, "margin": {"t": 20, "b": 40}, "xaxis": {"title": {"text": "time [s]"}},
                        "yaxis": {"title": {"text": "torque [N m]"}}},

@@ -1,0 +1,60 @@
+"""A job's card on the Runs tab: state, simulated time of total, torque now, wall time, ETA,
+the live torque plot, cancel and show-results buttons."""
+
+from __future__ import annotations
+
+from nicegui import ui
+
+from quiltroll.web import figures, jobs
+
+STATUS_WORDS = {"queued": "waiting in the queue", "running": "running", "done": "finished",
+                "cancelled": "cancelled (results so far kept)", "failed": "failed"}
+
+
+def _eta(job: jobs.Job) -> str:
+    eta = job.eta_s
+    return "-" if eta is None else f"{eta:.0f} s"
+
+
+class JobCard:
+    """One job's card: state, simulated time, torque so far, ETA, live plot, cancel."""
+
+    def __init__(self, job: jobs.Job, on_show, on_cancel):
+        self.job = job
+        self.n_points = -1
+        with ui.card().classes("w-full").props(f"data-testid=job-{job.name}") as self.card:
+            with ui.row().classes("items-center gap-4 w-full"):
+                ui.label(f"{job.label}: {job.name}").classes("text-bold")
+                self.state = ui.label("").props("data-testid=job-state")
+                ui.space()
+                self.cancel = ui.button("cancel", icon="stop", color="negative",
+                                        on_click=lambda: on_cancel(job.id)).props("data-testid=job-cancel")
+                self.show = ui.button("show results", on_click=lambda: on_show(job.name)).props(
+                    "data-testid=job-show")
+            self.bar = ui.linear_progress(value=0.0, show_value=False).props("instant-feedback")
+            self.text = ui.label("").props("data-testid=job-progress")
+            self.plot = ui.plotly(figures.live([], [])).classes("w-full") if job.kind == "run" else None
+        self.update()
+
+    def update(self) -> None:
+        j = self.job
+        self.state.set_text(STATUS_WORDS.get(j.status, j.status) + (f" ({j.message})" if j.message else ""))
+        self.cancel.set_visibility(j.active)
+        self.show.set_visibility(not j.active and j.status != "failed")
+        if j.kind == "run":
+            total = f"{j.total_s:.1f}" if j.total_s else "?"
+            tq = f"{j.torque_points[-1]:.2f} N m" if j.torque_points else "-"
+            self.text.set_text(f"simulated {j.t_s:.1f} s of {total} s; torque now {tq}; wall {j.elapsed_s:.0f} s; "
+                               f"ETA {_eta(j)}")
+            self.bar.set_value(min(j.t_s / j.total_s, 1.0) if j.total_s else 0.0)
+            if self.plot is not None and len(j.t_points) != self.n_points:
+                self.n_points = len(j.t_points)
+                self.plot.update_figure(figures.live(j.t_points, j.torque_points))
+        else:
+            what = ("" if j.kind == "animation" else
+                    " (a study's cases run one after the other; no per-case progress is reported)")
+            self.text.set_text(f"wall {j.elapsed_s:.0f} s{what}")
+            if j.status == "running":
+                self.bar.props("indeterminate")
+            else:
+                self.bar.props(remove="indeterminate")
