@@ -428,6 +428,8 @@ def test_table2_study_lists_its_cases(page):
     _choose(page, "job-kind", "Table 2 study")
     job = _start(page, "1")
     expect(job.get_by_test_id("job-state")).to_have_text("finished", timeout=120_000)
+    # its cases one after the other, each reporting its simulated time (1 and 3 run once: 3 cases)
+    expect(job.get_by_test_id("job-progress")).to_contain_text("case 3: simulated 1.0 s of 1.0 s")
     job.get_by_test_id("job-show").click()
     rows = page.get_by_test_id("study-table").locator("tbody tr")
     expect(rows).to_have_count(4)  # the four cases of Table 2 (1 and 3, one condition, ran once)

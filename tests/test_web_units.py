@@ -218,6 +218,7 @@ def test_job_queue_runs_a_convergence_study(tmp_path):
         assert runs.kind_of(folder) == "convergence"
         table = (folder / "convergence.csv").read_text().splitlines()
         assert len(table) == 1 + 4  # uniform and roll gradings x 20 and 30 rows
+        assert job.case == 4 and job.t_s == pytest.approx(0.5) and job.total_s == pytest.approx(0.5)  # the last case
     finally:
         q.shutdown()
 

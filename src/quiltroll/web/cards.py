@@ -50,11 +50,15 @@ class JobCard:
             if self.plot is not None and len(j.t_points) != self.n_points:
                 self.n_points = len(j.t_points)
                 self.plot.update_figure(figures.live(j.t_points, j.torque_points))
-        else:
-            what = ("" if j.kind == "animation" else
-                    " (a study's cases run one after the other; no per-case progress is reported)")
-            self.text.set_text(f"wall {j.elapsed_s:.0f} s{what}")
+        elif j.kind == "animation":
+            self.text.set_text(f"wall {j.elapsed_s:.0f} s")
             if j.status == "running":
                 self.bar.props("indeterminate")
             else:
                 self.bar.props(remove="indeterminate")
+        else:  # a study or sizing: its cases one after the other, each with its simulated time
+            case = (f"case {j.case}: simulated {j.t_s:.1f} s of {j.total_s:.1f} s; " if j.case and j.total_s
+                    else "")
+            self.text.set_text(f"{case}wall {j.elapsed_s:.0f} s (no torque so far nor ETA for a study: "
+                               f"its cases report only their time)")
+            self.bar.set_value(min(j.t_s / j.total_s, 1.0) if j.total_s else 0.0)

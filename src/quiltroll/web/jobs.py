@@ -9,7 +9,8 @@ overload the machine. A job's worker writes an ordinary run folder under ``--run
   so far about every simulated half second (simulated time, torque so far);
 - a study (``convergence``, ``table2``) or a sizing (``size``) goes through
   :mod:`quiltroll.studies` / :mod:`quiltroll.sizing_study` with ``jobs=1`` (its cases one after
-  the other in this worker); these report no progress of their own, only that they run.
+  the other in this worker); each case reports its number and simulated time (:class:`_CaseProgress`),
+  not its torque.
 
 Cancel sets the job's stop event: the engine stops at its next record and the job writes its
 results so far with ``stop_reason = "interrupted"``, as after Ctrl-C on the command line. A job
@@ -61,6 +62,8 @@ class Job:
     total_s: float | None = None
     t_points: list[float] = field(default_factory=list)
     torque_points: list[float] = field(default_factory=list)
+    case: int = 0
+    """The case a study is running (1, 2, ...; 0 for a run)."""
     submitted: float = field(default_factory=time.time)
     started: float | None = None
     ended: float | None = None
@@ -134,9 +137,50 @@ def _work(job_id: str, kind: str, folder: str, duration_s: float | None, options
         summary = json.loads((out / "summary.json").read_text())
         return {"status": "cancelled" if summary["stop_reason"] == "interrupted" else "done", "code": code,
                 "stop_reason": summary["stop_reason"]}
-    from quiltroll import conditions, scenario, sizing_study, studies
+    from quiltroll import scenario
 
     base, conds = scenario.load_conditions(out / INPUT)
+    with _CaseProgress(job_id, updates):
+        return _study(kind, out, base, conds, duration_s, options, stop)
+
+
+class _CaseProgress:
+    """While a study runs its cases one after the other in this worker (``jobs=1``), each case's
+    ``engine.simulate`` reports its simulated time: ``(job_id, "case", k, t_s, total_s)``. The
+    studies call ``engine.simulate`` with no progress of their own; this worker process only
+    runs this job, and the engine's function is put back after it."""
+
+    def __init__(self, job_id, updates):
+        self.job_id, self.updates, self.case, self.orig = job_id, updates, 0, None
+
+    def __enter__(self):
+        from quiltroll import engine
+
+        self.orig = engine.simulate
+
+        def simulate(sc, **kw):
+            self.case += 1
+            k = self.case
+
+            def progress(t_s, total_s):
+                self.updates.put((self.job_id, "case", k, float(t_s), float(total_s)))
+
+            if kw.get("progress") is None:
+                kw["progress"] = progress
+            return self.orig(sc, **kw)
+
+        engine.simulate = simulate
+        return self
+
+    def __exit__(self, *exc):
+        from quiltroll import engine
+
+        engine.simulate = self.orig
+
+
+def _study(kind, out, base, conds, duration_s, options, stop) -> dict:
+    from quiltroll import conditions, sizing_study, studies
+
     if kind == "table2":
         res = studies.table2(out, base.replace(quilt={"grid": options.get("grid", "reduced")}), jobs=1,
                              duration_s=duration_s, should_stop=stop)
@@ -278,6 +322,8 @@ class JobQueue:
                 if job.status == "queued":
                     job.status = "running"
                 job.started = msg[2]
+            elif msg[1] == "case":
+                _, _, job.case, job.t_s, job.total_s = msg
             elif msg[1] == "progress":
                 _, _, job.t_s, job.total_s, ts, tq = msg
                 job.t_points.extend(ts)
