@@ -404,22 +404,27 @@ def test_malformed_requests_get_one_line_not_a_traceback(server, path, status, t
 
 
 def test_sizing_shows_the_answer_and_table_of_quiltroll_size(page, tmp_path, capsys):
-    _quick_scenario(page)
+    # the scenario and its own operating condition come in an uploaded TOML, as `quiltroll size` reads them
+    sc = tmp_path / "size.toml"
+    sc.write_text(ROOF_ONLY_TOML + '[conditions.soaked]\nkind = "wet"\nwater_uptake = 1.5\n')
+    page.get_by_test_id("toml-upload").locator("input[type=file]").set_input_files(str(sc))
+    expect(page.get_by_test_id("conditions")).to_have_text("sizing conditions from the uploaded TOML: soaked")
+    expect(_field(page, "quilt.grid")).to_have_value("reduced")
     _choose(page, "job-kind", "sizing")
     job = _start(page, "2")
     expect(job.get_by_test_id("job-state")).to_have_text("finished", timeout=120_000)
     job.get_by_test_id("job-show").click()
-    sc = tmp_path / "size.toml"
-    sc.write_text(ROOF_ONLY_TOML)
     out = tmp_path / "size"
     assert cli.main(["size", str(sc), "--out", str(out), "--duration", "2", "--jobs", "1"]) == 0
     capsys.readouterr()
     info = json.loads((out / "sizing.json").read_text())
     expect(page.get_by_test_id("sizing-answer")).to_have_text(info["answer"])
     table = page.get_by_test_id("sizing-table")
-    expect(table.locator("tbody tr")).to_have_count(len(info["rows"]))  # 4 conditions x 3 layouts
+    expect(table.locator("tbody tr")).to_have_count(len(info["rows"]))  # 1 condition x 3 layouts
+    assert len(info["rows"]) == 3
     first = info["rows"][0]
     expect(table.locator("tbody tr").first).to_contain_text(f"{first['peak_Nm']:.4g}")
+    expect(table.locator("tbody tr").first).to_contain_text("soaked")
     _shot(page, "sizing")
 
 

@@ -50,8 +50,11 @@ def test_upload_size_limits():
 
 def test_toml_upload_is_parsed_and_names_no_server_file():
     got = safety.read_toml_upload(b'[quilt]\nthickness_m = 0.02\n[greenhouse]\nprofile_csv = "/etc/passwd"\n'
-                                  b'[conditions.wet]\nkind = "wet"\n')
-    assert got == {"quilt": {"thickness_m": 0.02}, "greenhouse": {}}
+                                  b'[conditions.soaked]\nkind = "wet"\nwater_uptake = 1.5\n')
+    assert got == ({"quilt": {"thickness_m": 0.02}, "greenhouse": {}},
+                   {"soaked": {"kind": "wet", "water_uptake": 1.5}})
+    with pytest.raises(ScenarioError, match="^conditions.soaked.water_uptake: must be a number in"):
+        safety.read_toml_upload(b'[conditions.soaked]\nkind = "wet"\nwater_uptake = -1\n')
     with pytest.raises(ScenarioError, match="^scenario upload: malformed TOML: "):
         safety.read_toml_upload(b"[quilt\n")
     with pytest.raises(ScenarioError, match="^scenario upload: is not a text file"):

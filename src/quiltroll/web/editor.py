@@ -27,6 +27,8 @@ class Editor:
         self.errors: dict[str, str] = {}
         self.general_error: str | None = None
         self.on_change = on_change
+        self.conditions: dict[str, dict] = {}  # [conditions.NAME] tables of an uploaded TOML (sizing)
+        self.conditions_label = None
         self.csv_label = None
         self.csv_error = None
         self.banner = None
@@ -74,8 +76,16 @@ class Editor:
         return scenario.from_dict(self.values, base_dir=self.folder)
 
     def toml_text(self) -> str:
-        """The form as a scenario TOML; ``profile_csv`` stays the uploaded file's plain name."""
-        return tomli_w.dumps(self.values)
+        """The form as a scenario TOML, with the uploaded sizing conditions; ``profile_csv`` stays
+        the uploaded file's plain name."""
+        return tomli_w.dumps(self.values | ({"conditions": self.conditions} if self.conditions else {}))
+
+    def set_conditions(self, conds: dict) -> None:
+        self.conditions = dict(conds)
+        if self.conditions_label is not None:
+            self.conditions_label.set_text(
+                f"sizing conditions from the uploaded TOML: {', '.join(self.conditions)}" if self.conditions
+                else "sizing conditions: dry, wet, snow, icy (the defaults; a TOML upload may set its own)")
 
     def set_values(self, data: dict) -> None:
         """Overlay ``data`` (a scenario dict or a TOML upload's tables) on the paper default and
@@ -106,6 +116,8 @@ class Editor:
                           f"scenario upload: must be at most {safety.MAX_TOML_BYTES // 1024} kB", type="negative")
                       ).props("accept=.toml data-testid=toml-upload").classes("w-64")
             ui.button("download TOML", icon="download", on_click=self._download_toml).props("data-testid=toml-download")
+        self.conditions_label = ui.label("").classes("text-sm").props("data-testid=conditions")
+        self.set_conditions(self.conditions)
         self.banner = ui.label("").classes("text-negative").props("data-testid=scenario-error")
         for sec in scenario.SECTIONS:
             with ui.expansion(sec, value=sec in ("greenhouse", "quilt")).classes("w-full").props(
@@ -180,14 +192,16 @@ class Editor:
     def _template(self, name: str) -> None:
         try:
             self.set_values(fields.template_dict(name))
+            self.set_conditions({})
         except ScenarioError as exc:
             ui.notify(str(exc), type="negative")
 
     async def _upload_toml(self, e) -> None:
         try:
             safety.check_length(e.file.size(), safety.MAX_TOML_BYTES, "scenario upload")  # before reading it
-            data = safety.read_toml_upload(await e.file.read())
+            data, conds = safety.read_toml_upload(await e.file.read())
             self.set_values(data)
+            self.set_conditions(conds)
             ui.notify(f"loaded {e.file.name}")
         except ScenarioError as exc:
             ui.notify(str(exc), type="negative", multi_line=True)

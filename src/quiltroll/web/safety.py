@@ -78,20 +78,27 @@ def _text(data: bytes, what: str) -> str:
         raise ScenarioError(what, "is not a text file (UTF-8)") from None
 
 
-def read_toml_upload(data: bytes, what: str = "scenario upload") -> dict:
-    """The tables of an uploaded scenario TOML (size-limited, UTF-8, well-formed). Its
-    ``[conditions.*]`` tables are set aside; a ``greenhouse.profile_csv`` is dropped (it would
-    name a file on the server: the roof CSV is uploaded on its own)."""
+def read_toml_upload(data: bytes, what: str = "scenario upload") -> tuple[dict, dict]:
+    """The tables of an uploaded scenario TOML (size-limited, UTF-8, well-formed) and, apart, its
+    ``[conditions.NAME]`` tables for a sizing (each checked as ``quiltroll size`` checks it). A
+    ``greenhouse.profile_csv`` is dropped: it would name a file on the server (the roof CSV is
+    uploaded on its own)."""
+    from quiltroll import conditions
+
     text = _text(check_size(data, MAX_TOML_BYTES, what), what)
     try:
         user = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(what, f"malformed TOML: {exc}") from None
-    user.pop("conditions", None)
+    conds = user.pop("conditions", {})
+    if not isinstance(conds, dict):
+        raise ScenarioError("conditions", "must be tables [conditions.NAME]")
+    for name, table in conds.items():
+        conditions.from_table(str(name), table)
     gh = user.get("greenhouse")
     if isinstance(gh, dict):
         gh.pop("profile_csv", None)
-    return user
+    return user, conds
 
 
 def read_csv_upload(data: bytes, folder: str | Path, name: str) -> Path:
