@@ -174,7 +174,7 @@ def test_listing_kinds_and_zip(tmp_path):
 QUICK = '[greenhouse]\napron_m = 0.0\n[quilt]\nlength_m = 2.0\ngrid = "reduced"\n'
 
 
-def _wait(q, job, timeout=120):
+def _wait(q, job, timeout=600):  # seconds on a starved machine; about 2 s on a free one
     deadline = time.time() + timeout
     while job.active and time.time() < deadline:
         q.poll()
