@@ -1,0 +1,178 @@
+"""The web app's page: editor, runs (start, live progress, cancel), results; and :func:`serve`
+(``quiltroll serve``), which adds the routes of :mod:`quiltroll.web.routes`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from nicegui import app, background_tasks, ui
+
+from quiltroll.errors import ScenarioError
+from quiltroll.web import editor as editor_mod
+from quiltroll.web import jobs, results, routes, runs, safety
+from quiltroll.web.cards import JobCard
+
+STATE: dict = {"queue": None, "runs_dir": None}
+"""The server's one job queue and runs folder (shared by every tab: one queue for all)."""
+
+
+def _page() -> None:
+    queue: jobs.JobQueue = STATE["queue"]
+    runs_dir: Path = STATE["runs_dir"]
+    ui.page_title("quiltroll")
+    with ui.header().classes("items-center"):
+        ui.label("quiltroll — insulation-quilt rolling machine").classes("text-h6")
+    with ui.tabs() as tabs:
+        t_edit = ui.tab("Scenario").props("data-testid=tab-scenario")
+        t_runs = ui.tab("Runs").props("data-testid=tab-runs")
+        t_res = ui.tab("Results").props("data-testid=tab-results")
+    cards: dict[str, JobCard] = {}
+
+    def show_result(name: str) -> None:
+        refresh_list()
+        if picker.value == name:
+            render_one(name)  # the same run again (e.g. now with its animation): no change event
+        else:
+            picker.value = name
+        tabs.set_value(t_res)
+
+    with ui.tab_panels(tabs, value=t_edit).classes("w-full"):
+        with ui.tab_panel(t_edit):
+            ed = editor_mod.Editor()
+            ui.context.client.on_delete(ed.close)  # the tab's uploaded roof CSV goes with the tab
+            with ui.row().classes("items-end gap-4"):
+                kind = ui.select({k: v for k, v in jobs.KINDS.items()}, value="run", label="job").props(
+                    "data-testid=job-kind").classes("w-48")
+                duration = ui.input("duration [s] (blank: until wound)", value="").props(
+                    "data-testid=duration").classes("w-64")
+                rows = ui.input("convergence rows", value="35,70,140").props("data-testid=conv-rows")
+                rows.bind_visibility_from(kind, "value", value="convergence")
+                grid = ui.select(["reduced", "full"], value="reduced", label="Table 2 grid")
+                grid.bind_visibility_from(kind, "value", value="table2")
+                start = ui.button("start", icon="play_arrow").props("data-testid=start")
+            ed.build()
+            start.set_enabled(ed.valid)
+            ed.on_change = lambda: start.set_enabled(ed.valid)
+
+            def on_start() -> None:
+                ed.validate()
+                if not ed.valid:  # the button is disabled then; a stale click still cannot start
+                    ui.notify(f"cannot run: {ed.first_error}", type="negative", multi_line=True)
+                    return
+                try:
+                    ed.scenario()
+                    d = safety.parse_duration(duration.value)
+                    options = {"rows": list(safety.parse_rows(rows.value))} if kind.value == "convergence" else (
+                        {"grid": grid.value} if kind.value == "table2" else {})
+                    csv = ed.csv_path if ed.values["greenhouse"]["profile"] == "points" else None
+                    job = queue.submit(kind.value, ed.toml_text(), csv, d, options)
+                except ScenarioError as exc:
+                    duration.error = str(exc) if exc.field == "--duration" else None
+                    ui.notify(str(exc), type="negative", multi_line=True)
+                    return
+                except Exception as exc:  # noqa: BLE001 -- e.g. a job kind no form offers: one line, no traceback
+                    ui.notify(safety.message(exc), type="negative", multi_line=True)
+                    return
+                duration.error = None
+                ui.notify(f"{jobs.KINDS[job.kind]} {job.name} queued")
+                tabs.set_value(t_runs)
+
+            start.on_click(on_start)
+        with ui.tab_panel(t_runs):
+            ui.label("Every tab's jobs share one queue: a job waits until a worker is free.").classes("text-sm")
+            job_box = ui.column().classes("w-full")
+        with ui.tab_panel(t_res):
+            with ui.row().classes("items-end gap-4"):
+                picker = ui.select({}, label="run folder", on_change=lambda e: render_one(e.value)).props(
+                    "data-testid=run-picker").classes("w-[36rem]")
+                ui.button("refresh", icon="refresh", on_click=lambda: refresh_list()).props("data-testid=refresh")
+            with ui.row().classes("items-end gap-4"):
+                pick2 = ui.select({}, label="overlay runs", multiple=True).props(
+                    "data-testid=overlay-picker use-chips").classes("w-[36rem]")
+                ui.button("overlay", on_click=lambda: render_overlay()).props("data-testid=overlay")
+            result_box = ui.column().classes("w-full")
+
+    def refresh_list() -> None:
+        infos = runs.listing(runs_dir)
+        opts = {r.name: f"{r.name} ({r.kind}{', ' + r.status if r.status else ''})" for r in infos}
+        picker.set_options(opts, value=picker.value if picker.value in opts else None)
+        pick2.set_options({r.name: r.name for r in infos if r.kind == "run"},
+                          value=[v for v in (pick2.value or []) if v in opts])
+
+    def render_one(name: str | None) -> None:
+        result_box.clear()
+        if not name:
+            return
+        with result_box:
+            try:
+                results.show(runs_dir, name, on_animate=animate)
+            except Exception as exc:  # noqa: BLE001 -- a broken folder: say what, never a traceback
+                ui.label(f"cannot show {name}: {safety.message(exc)}").classes("text-negative")
+
+    def animate(name: str) -> None:
+        try:
+            queue.animate(name)
+        except ScenarioError as exc:
+            ui.notify(str(exc), type="negative")
+            return
+        ui.notify(f"animation of {name} queued")
+        tabs.set_value(t_runs)
+
+    def render_overlay() -> None:
+        result_box.clear()
+        with result_box:
+            try:
+                results.overlay(runs_dir, list(pick2.value or []))
+            except Exception as exc:  # noqa: BLE001
+                ui.label(f"cannot overlay: {safety.message(exc)}").classes("text-negative")
+
+    def tick() -> None:
+        for job in list(queue.jobs.values()):
+            card = cards.get(job.id)
+            if card is None:
+                with job_box:
+                    cards[job.id] = JobCard(job, show_result, queue.cancel)
+            else:
+                was_active = card.cancel.visible
+                card.update()
+                if was_active and not job.active:
+                    refresh_list()
+
+    refresh_list()
+    ui.timer(0.5, tick)
+
+
+async def _poll_forever() -> None:
+    import asyncio
+
+    while True:
+        q = STATE["queue"]
+        if q is not None:
+            q.poll()
+        await asyncio.sleep(0.2)
+
+
+def serve(host: str, port: int, runs_dir: str | Path, workers: int = 1) -> None:
+    """Start the web app on ``host:port`` with run folders under ``runs_dir`` (blocks)."""
+    STATE["runs_dir"] = Path(runs_dir).resolve()
+    STATE["runs_dir"].mkdir(parents=True, exist_ok=True)
+
+    def startup() -> None:
+        STATE["queue"] = jobs.JobQueue(STATE["runs_dir"], workers)
+        background_tasks.create(_poll_forever(), name="quiltroll job poll")
+
+    def shutdown() -> None:
+        if STATE["queue"] is not None:
+            STATE["queue"].shutdown()
+
+    app.on_startup(startup)
+    app.on_shutdown(shutdown)
+    routes.RUNS_DIR["path"] = STATE["runs_dir"]
+    app.add_api_route("/download/{name}.zip", routes.download, methods=["GET"])
+    app.add_api_route("/media/{name}/{file}", routes.media, methods=["GET"])
+    app.add_middleware(routes.UploadLimit)
+    ui.page("/")(_page)
+    print(f"quiltroll web app on http://{host}:{port} (runs in {STATE['runs_dir']}, {workers} worker(s)); "
+          f"Ctrl-C stops it", flush=True)
+    ui.run(host=host, port=port, reload=False, show=False, title="quiltroll", favicon="🌀",
+           uvicorn_logging_level="warning")

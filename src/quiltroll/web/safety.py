@@ -1,0 +1,157 @@
+"""What the web app accepts from a browser, checked in one place (no UI here).
+
+Nothing from the browser names a server path: a run is named by the folder name the server gave
+it, and :func:`run_folder` confines that name to the ``--runs`` folder. Uploads are size-limited
+and parsed here into values, each error a one-line :class:`~quiltroll.errors.ScenarioError`
+naming the field, as the CLI's errors do.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from pathlib import Path
+
+from quiltroll.errors import ScenarioError, one_line
+
+MAX_TOML_BYTES = 64 * 1024
+"""Largest scenario TOML accepted (the paper preset with its comments is about 8 kB)."""
+
+MAX_CSV_BYTES = 1024 * 1024
+"""Largest roof profile CSV accepted (1 MB: some 40 000 points ``y_m,z_m``)."""
+
+MAX_UPLOAD_REQUEST_BYTES = MAX_CSV_BYTES + 64 * 1024
+"""Largest upload request the server reads at all (the largest file plus the multipart framing):
+the browser's own limit is the uploader's, this one holds for any client."""
+
+RUN_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")
+"""A run folder's name: letters, digits, ``.``, ``_``, ``-``; no separator, not ``..``."""
+
+
+def run_folder(runs_dir: str | Path, name: str) -> Path:
+    """The folder of run ``name`` directly under ``runs_dir`` (it need not exist yet); a name that
+    is not a plain folder name, or that leaves ``runs_dir`` through a link, raises ScenarioError."""
+    if not isinstance(name, str) or not RUN_NAME.match(name) or name in (".", ".."):
+        raise ScenarioError("run", f"must be a run folder's name (letters, digits, '.', '_', '-'); got "
+                                   f"{one_line(repr(name))[:80]}")
+    root = Path(runs_dir).resolve()
+    path = (root / name).resolve()
+    if path.parent != root:
+        raise ScenarioError("run", f"must be a folder directly under the runs folder; got {name!r}")
+    return path
+
+
+def upload_request_refusal(method: str, path: str, content_length: str | None) -> str | None:
+    """Why an HTTP request that uploads a file is refused before it is read (None: let it in):
+    one without a length, or longer than :data:`MAX_UPLOAD_REQUEST_BYTES`."""
+    if method != "POST" or "/upload/" not in path:
+        return None
+    if content_length is None or not content_length.isdigit():
+        return "upload: needs a Content-Length"
+    if int(content_length) > MAX_UPLOAD_REQUEST_BYTES:
+        return (f"upload: must be at most {MAX_UPLOAD_REQUEST_BYTES // 1024} kB; "
+                f"got {int(content_length) // 1024} kB")
+    return None
+
+
+def check_length(n: int, limit: int, what: str) -> None:
+    """An upload of ``n`` bytes must be at most ``limit`` bytes and not empty."""
+    if n == 0:
+        raise ScenarioError(what, "is empty")
+    if n > limit:
+        raise ScenarioError(what, f"must be at most {limit // 1024} kB; got {n // 1024} kB")
+
+
+def check_size(data: bytes, limit: int, what: str) -> bytes:
+    """``data`` if it is at most ``limit`` bytes and not empty."""
+    if not isinstance(data, (bytes, bytearray)):
+        raise ScenarioError(what, "must be an uploaded file")
+    check_length(len(data), limit, what)
+    return bytes(data)
+
+
+def _text(data: bytes, what: str) -> str:
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise ScenarioError(what, "is not a text file (UTF-8)") from None
+
+
+def read_toml_upload(data: bytes, what: str = "scenario upload") -> tuple[dict, dict]:
+    """The tables of an uploaded scenario TOML (size-limited, UTF-8, well-formed) and, apart, its
+    ``[conditions.NAME]`` tables for a sizing (each checked as ``quiltroll size`` checks it). A
+    ``greenhouse.profile_csv`` is dropped: it would name a file on the server (the roof CSV is
+    uploaded on its own)."""
+    from quiltroll import conditions
+
+    text = _text(check_size(data, MAX_TOML_BYTES, what), what)
+    try:
+        user = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(what, f"malformed TOML: {exc}") from None
+    conds = user.pop("conditions", {})
+    if not isinstance(conds, dict):
+        raise ScenarioError("conditions", "must be tables [conditions.NAME]")
+    for name, table in conds.items():
+        conditions.from_table(str(name), table)
+    gh = user.get("greenhouse")
+    if isinstance(gh, dict):
+        gh.pop("profile_csv", None)
+    return user, conds
+
+
+def read_csv_upload(data: bytes, folder: str | Path, name: str) -> Path:
+    """Check an uploaded roof profile (size, UTF-8, columns ``y_m,z_m``, a roof rising and convex:
+    the checks of ``quiltroll run``) and write it as ``folder/name``; its path. The messages name
+    the upload, not where the server keeps it."""
+    from quiltroll import geometry
+
+    what = "greenhouse.profile_csv"
+    data = check_size(data, MAX_CSV_BYTES, what)
+    _text(data, what)
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    tmp = folder / f".{name}.upload"
+    tmp.write_bytes(data)
+    try:
+        geometry.points_profile(geometry.read_points_csv(tmp), 0.0)
+    except ScenarioError as exc:
+        tmp.unlink()
+        raise ScenarioError(what, exc.allowed.replace(str(tmp), "the uploaded CSV")) from None
+    path = folder / name
+    tmp.replace(path)
+    return path
+
+
+def parse_duration(text: str) -> float | None:
+    """The run panel's simulated duration: blank for the scenario's (until wound), else a number > 0
+    (the message of ``quiltroll run --duration``)."""
+    t = (text or "").strip()
+    if not t:
+        return None
+    try:
+        v = float(t)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and v > 0):
+        raise ScenarioError("--duration", f"must be a number > 0; got {t!r}")
+    return v
+
+
+def parse_rows(text: str) -> tuple[int, ...]:
+    try:
+        vals = tuple(int(x) for x in text.split(","))
+    except ValueError:
+        vals = ()
+    if not vals or min(vals) < 2:
+        raise ScenarioError("--rows", f"must be comma-separated integers >= 2; got {text!r}")
+    return vals
+
+
+def message(exc: BaseException) -> str:
+    """A one-line message for any error met serving a request: the field and allowed values of a
+    ScenarioError, else the exception's type and text (never a traceback)."""
+    if isinstance(exc, ScenarioError):
+        return str(exc)
+    return one_line(f"{type(exc).__name__}: {exc}")[:300]
