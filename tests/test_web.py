@@ -124,12 +124,18 @@ def browser():
         b.close()
 
 
-@pytest.fixture
-def page(browser, server):
+def _open(browser, url: str):
+    """A new browser context and its page at ``url`` (1400 x 1000, 30 s timeouts)."""
     ctx = browser.new_context(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
     pg = ctx.new_page()
     pg.set_default_timeout(30_000)
-    pg.goto(server)
+    pg.goto(url)
+    return ctx, pg
+
+
+@pytest.fixture
+def page(browser, server):
+    ctx, pg = _open(browser, server)
     pg.locator('[data-testid="quilt.thickness_m"]').wait_for()
     yield pg
     ctx.close()
@@ -366,10 +372,7 @@ def test_past_runs_listed_after_a_restart_and_overlaid(browser, tmp_path):
         assert cli.main(["run", str(sc), "--out", str(runs / name), "--duration", "2", "--quiet"]) == 0
     proc, url = _start_server(runs)
     try:
-        ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
-        pg = ctx.new_page()
-        pg.set_default_timeout(30_000)
-        pg.goto(url)
+        ctx, pg = _open(browser, url)
         pg.get_by_test_id("tab-results").click()
         pg.get_by_test_id("run-picker").click()
         expect(pg.get_by_role("option", name="cli-thin (run, duration)")).to_be_visible()
@@ -468,10 +471,7 @@ def test_ctrl_c_on_the_server_stops_a_running_job_which_keeps_its_results(browse
     runs = tmp_path / "runs"
     proc, url = _start_server(runs)
     try:
-        ctx = browser.new_context(viewport={"width": 1400, "height": 1000})
-        pg = ctx.new_page()
-        pg.set_default_timeout(30_000)
-        pg.goto(url)
+        ctx, pg = _open(browser, url)
         job = _start(pg, "30")  # the full 10-column grid, as in the cancel test
         expect(job.get_by_test_id("job-progress")).not_to_contain_text("simulated 0.0 s", timeout=60_000)
         proc.send_signal(signal.SIGINT)
