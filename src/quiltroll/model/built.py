@@ -45,6 +45,12 @@ class Built:
         """Pickled without its MjSpec (not picklable; a run never needs it): checkpoints."""
         return self.__dict__ | {"spec": None}
 
+    def twist_qposadr(self) -> np.ndarray:
+        """``qpos`` addresses of the shaft's junction twists (empty in the single layout): minus their
+        sum is the tube's twist, the right end's winding angle less the left's."""
+        m = self.model
+        return m.jnt_qposadr[m.dof_jntid[np.array(self.twist_dofs, dtype=int)]]
+
     def end_yz(self, data: mujoco.MjData, side: str) -> np.ndarray:
         """Position (y, z) [m] of a shaft end ("left"/"right"; "mid" in the single layout)."""
         kind, ref = self.ends[side]

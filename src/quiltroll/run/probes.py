@@ -26,8 +26,7 @@ class RollProbe:
         sc, b, m = st.sc, st.b, st.m
         self.theory_kw = theory.scenario_parameters(sc) | {"k": sc.theory.rolling_resistance_k}
         self.rot_qadr = int(m.jnt_qposadr[m.joint("shaft_rot").id])
-        twist = np.array(b.twist_dofs, dtype=int)
-        self.twist_qadr = m.jnt_qposadr[m.dof_jntid[twist]]
+        self.twist_qadr = b.twist_qposadr()
         self.names = list(CHANNEL_UNITS)
         self.rows: dict[str, list] = {k: [] for k in self.names}
 

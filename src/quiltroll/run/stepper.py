@@ -54,8 +54,7 @@ class Stepper:
         self.sync = SyncController(sc.control.kp_per_m, sc.control.ki_per_m_s, sc.control.max_correction,
                                    math.radians(sc.control.max_twist_deg))
         # the twist the correction's limit reads: the sum of the tube's junction twists
-        self.twist_qadr = (m.jnt_qposadr[m.dof_jntid[np.array(b.twist_dofs, dtype=int)]]
-                           if self.double else np.zeros(0, dtype=int))
+        self.twist_qadr = b.twist_qposadr()
         self.correction = 0.0
         self.ledger = EnergyLedger() if energy else None
         self._jv = np.zeros(0)

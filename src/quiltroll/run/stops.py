@@ -13,8 +13,6 @@ import numpy as np
 RELEASED_M = 0.05
 """A release stops when less than this much quilt [m] is left on the roll."""
 
-_BADQPOS, _BADQVEL, _BADQACC = (int(mujoco.mjtWarning.mjWARN_BADQPOS), int(mujoco.mjtWarning.mjWARN_BADQVEL),
-                                int(mujoco.mjtWarning.mjWARN_BADQACC))
 _BAD_STATE = {mujoco.mjtWarning.mjWARN_BADQPOS: "position", mujoco.mjtWarning.mjWARN_BADQVEL: "velocity",
               mujoco.mjtWarning.mjWARN_BADQACC: "acceleration"}
 
@@ -23,8 +21,7 @@ def went_bad(d: mujoco.MjData) -> bool:
     """True once MuJoCo flagged a bad acceleration, velocity or position: cheap enough for every
     step, so that a diverging run stops at the step it diverged, before the next step's collision
     detection meets non-finite positions (which can crash MuJoCo's colliders)."""
-    w = d.warning
-    return bool(w[_BADQACC].number or w[_BADQVEL].number or w[_BADQPOS].number)
+    return any(d.warning[w].number for w in _BAD_STATE)
 
 
 def bad_state(d: mujoco.MjData) -> str | None:
