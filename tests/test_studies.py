@@ -1,9 +1,13 @@
-"""Studies: Table 2 presets, serial vs parallel identity, the table2 and convergence studies."""
+"""Studies: Table 2 presets, serial vs parallel identity, a shared pool, progress, the table2 and
+convergence studies."""
+
+import threading
 
 import numpy as np
 import pytest
 
 from quiltroll import presets, studies
+from quiltroll.pool import CasePool
 from quiltroll.presets.table2 import STUDIES, TABLE2
 
 
@@ -63,6 +67,69 @@ def test_runner_reports_each_case_as_it_ends(jobs):
     assert sorted(tuple(c[0]) for c in calls) == [("x", "y"), ("z",)]
     for names, r, _, _ in calls:
         assert all(res[n] is r or res[n].channels["t_s"].tolist() == r.channels["t_s"].tolist() for n in names)
+
+
+def _same_channels(a, b):
+    assert a.keys() == b.keys()
+    for name in a:
+        for ch, v in a[name].channels.items():
+            np.testing.assert_array_equal(v, b[name].channels[ch], err_msg=f"{name}:{ch}")
+
+
+def test_two_callers_share_a_pool_and_get_the_serial_results():
+    # two callers (two web jobs) in two threads put their cases into one 2-worker pool at once
+    first = {"a": _tiny(), "b": _tiny(thickness_m=0.02)}
+    second = {"c": _tiny(length_m=2.0), "d": _tiny(thickness_m=0.01)}
+    got = {}
+    with CasePool(2) as pool:
+        threads = [threading.Thread(target=lambda k, scs: got.update({k: studies.run_many(scs, duration_s=1.0,
+                                                                                           pool=pool)}),
+                                    args=(k, scs)) for k, scs in (("first", first), ("second", second))]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    _same_channels(got["first"], studies.run_many(first, jobs=1, duration_s=1.0))
+    _same_channels(got["second"], studies.run_many(second, jobs=1, duration_s=1.0))
+
+
+def test_a_stop_on_a_shared_pool_stops_only_that_caller_and_its_queued_case_never_starts():
+    other_running = threading.Event()
+    other = {}
+    with CasePool(1) as pool:
+        t = threading.Thread(target=lambda: other.update(studies.run_many(
+            {"b": _tiny()}, duration_s=10.0, pool=pool, progress=lambda p: other_running.set())))
+        t.start()
+        assert other_running.wait(60)
+        # this caller's case waits behind the other's (about 1 s wall) in the one worker; its stop
+        # request turns true at the second look (the first is before the case is handed to the pool)
+        looks = iter([False])
+        stopped = studies.run_many({"a": _tiny(thickness_m=0.02)}, duration_s=2.0, pool=pool,
+                                   should_stop=lambda: next(looks, True))
+        t.join()
+    assert stopped == {}, {n: r.summary["stop_reason"] for n, r in stopped.items()}  # not even interrupted
+    assert other["b"].summary["stop_reason"] == "duration" and other["b"].summary["sim_s"] == pytest.approx(10.0)
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_progress_reports_time_and_torque_so_far(jobs):
+    scs = {"x": _tiny(), "z": _tiny(thickness_m=0.02)}
+    reports = []
+    res = studies.run_many(scs, jobs=jobs, duration_s=1.0, progress=reports.append)
+    for case, name in enumerate(scs, start=1):
+        mine = [p for p in reports if p.names == [name]]
+        assert len(mine) >= 3 and all(p.case == case and p.n_cases == 2 and p.total_s == 1.0 for p in mine)
+        t = [p.t_s for p in mine]
+        assert t == sorted(t) and t[0] < t[-1] == pytest.approx(1.0)
+        peaks = [p.peak_Nm for p in mine]
+        assert peaks == sorted(peaks)  # the largest so far never falls
+        tq = res[name].channels["torque_Nm"]
+        # the last report has seen every record
+        assert mine[-1].torque_Nm == tq[-1] and mine[-1].peak_Nm == tq.max()
+        # each report's torque is the record at its time
+        for p in mine:
+            i = int(np.searchsorted(res[name].channels["t_s"], p.t_s - 1e-9))
+            assert p.torque_Nm == tq[i], p
 
 
 def test_table2_study_writes_cases_figures_table_and_report(tmp_path):

@@ -138,15 +138,16 @@ class DeviationResult:
 
 def deviation(out_dir: str | Path, base: Scenario, causes: tuple[str, ...] = tuple(CAUSES), jobs: int = 1,
               duration_s: float | None = DEFAULT_DURATION_S, scheduler: str | None = None,
-              should_stop=None, on_done=None) -> DeviationResult:
+              should_stop=None, on_done=None, progress=None, pool=None) -> DeviationResult:
     """Run every cause without and with the correction on ``base`` (a double-layout scenario) and
     write ``deviation.csv``, ``effect.csv``, ``skew.png``, each case's run and ``fig7.png``, and
-    ``report.md`` into ``out_dir``."""
+    ``report.md`` into ``out_dir``. The cases run as :func:`quiltroll.studies.run_many` runs them
+    (``jobs``, ``pool``, ``scheduler``, ``should_stop``, ``on_done``, ``progress``)."""
     wall0 = time.perf_counter()
     out = atomic.begin(out_dir)
     scs = cases(base, causes)
     results = studies.run_many(scs, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
-                               on_done=on_done)
+                               on_done=on_done, progress=progress, pool=pool)
     stopped, not_run = studies.cut_short(scs, results)
     rows = []
     for name, res in results.items():
@@ -162,7 +163,7 @@ def deviation(out_dir: str | Path, base: Scenario, causes: tuple[str, ...] = tup
         effect.to_csv(tmp, index=False, float_format="%.4g")
     plots.save(plots.skew_figure({n: r.channels for n, r in results.items() if len(r.channels["t_s"])}), out / "skew.png")
     wall = time.perf_counter() - wall0
-    path = _report(out, base, scs, results, table, effect, jobs, wall, stopped, not_run)
+    path = _report(out, base, scs, results, table, effect, studies.workers(jobs, pool), wall, stopped, not_run)
     return DeviationResult(results, table, effect, path, wall, stopped, not_run)
 
 

@@ -163,14 +163,16 @@ def _unfinished(rows: list[dict]) -> str:
 
 def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition], jobs: int = 1,
          duration_s: float | None = None, scheduler: str | None = None, should_stop=None, on_done=None,
-         service_factor: float = sizing.SERVICE_FACTOR, layouts: tuple[str, ...] = sizing.LAYOUTS) -> SizingResult:
+         progress=None, pool=None, service_factor: float = sizing.SERVICE_FACTOR, layouts: tuple[str, ...] = sizing.LAYOUTS) -> SizingResult:
     """Simulate ``base`` under each condition (roll-up, then release), size it for each layout and
     write ``sizing.csv``, ``sizing.json``, ``report.md`` and one torque figure per condition into
-    ``out_dir`` (each condition's run in ``out_dir/NAME/``)."""
+    ``out_dir`` (each condition's run in ``out_dir/NAME/``). The conditions run as
+    :func:`quiltroll.studies.run_many` runs them (``jobs``, ``pool``, ``scheduler``, ``should_stop``,
+    ``on_done``, ``progress``)."""
     out = atomic.begin(out_dir)
     scs = {c.name: conditions.apply(base, c).replace(drive={"direction": "release"}) for c in conds}
     results = studies.run_many(scs, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
-                               on_done=on_done)
+                               on_done=on_done, progress=progress, pool=pool)
     stopped, not_run = studies.cut_short(scs, results)
     rows = []
     for c in conds:

@@ -1,5 +1,11 @@
 """Studies: many scenarios in a process pool, the paper's Table 2, and discretisation convergence.
 
+:func:`run_many` runs a study's cases serially, in a :class:`quiltroll.pool.CasePool` (its own, or
+one shared with other callers such as the web app's jobs) or on a Dask cluster, with a stop
+request, a call as each case ends and per-case progress (:class:`CaseProgress`: simulated time,
+torque so far). The study functions pass ``jobs``, ``pool``, ``scheduler``, ``should_stop``,
+``on_done`` and ``progress`` on to it.
+
 Each study writes every case's full outputs (``CASE/timeseries.csv``, ``summary.json``,
 ``scenario.toml``, ``torque.png``), its figures, a CSV table and ``report.md``.
 """
@@ -7,12 +13,10 @@ Each study writes every case's full outputs (``CASE/timeseries.csv``, ``summary.
 from __future__ import annotations
 
 import math
-import multiprocessing
-import signal
 import time
 import uuid
 import warnings
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,11 +26,18 @@ import pandas as pd
 from quiltroll import atomic, plots, report, result, theory
 from quiltroll.presets.table2 import STUDIES, TABLE2
 from quiltroll.errors import ScenarioError
+from quiltroll.pool import CasePool
 from quiltroll.result import Result
 from quiltroll.scenario import Scenario
 
 STATE_INTERVAL_S = 0.5
 """Each case keeps its state about every 0.5 s (``CASE/states.npz``) for its pictures."""
+
+POOL_POLL_S = 0.05
+"""Wall time [s] between a pool case's reads of its stop event."""
+
+DASK_POLL_S = 0.5
+"""Wall time [s] between a Dask task's reads of the cluster-wide stop event."""
 
 SMOOTH_S = 2.0
 """Window [s] of the centred moving mean used for the 'smoothed peak' (removes fragment ripple)."""
@@ -36,43 +47,76 @@ PAPER_PEAK_T_S = 15.0
 """The paper's statement on the maximum load: 'emerging at 15 s with a slope of 25 deg to 30 deg'."""
 
 
-_WORKER_STOP = None
-"""In a pool worker: the parent's stop event (set on SIGINT / SIGTERM of the parent)."""
+@dataclass(frozen=True)
+class CaseProgress:
+    """Where a running case of :func:`run_many` stands (its ``progress`` callback's argument)."""
+
+    names: list[str]
+    """The case's names (those sharing its scenario)."""
+    case: int
+    """Its number among the distinct scenarios, 1 to ``n_cases``, in the order given."""
+    n_cases: int
+    t_s: float
+    """Simulated time so far [s]."""
+    total_s: float
+    """Simulated time it runs to at most [s]."""
+    torque_Nm: float | None
+    """Drive torque at the last record [N m] (None before the first)."""
+    peak_Nm: float | None
+    """Largest drive torque recorded so far [N m]."""
 
 
-def _init_worker(stop_event) -> None:
-    """Pool worker: leave SIGINT and SIGTERM to the parent, which sets ``stop_event`` on them (a
-    Ctrl-C reaches every process of the terminal's group)."""
-    global _WORKER_STOP
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    _WORKER_STOP = stop_event
-
-
-def _simulate(args: tuple[Scenario, float | None], should_stop=None) -> Result:
+def _simulate(args: tuple[Scenario, float | None], should_stop=None, report=None) -> Result:
+    """One case; ``report(t_s, total_s, torque_Nm, peak_Nm)`` about every simulated half second."""
     from quiltroll import engine
 
     sc, duration = args
-    if should_stop is None and _WORKER_STOP is not None:
-        should_stop = _WORKER_STOP.is_set
-    return engine.simulate(sc, duration_s=duration, keep_states=STATE_INTERVAL_S, should_stop=should_stop)
+    run = engine.Run(sc, duration_s=duration, keep_states=STATE_INTERVAL_S)
+    progress = None
+    if report is not None:
+        seen = {"n": 0, "peak": None}
+
+        def progress(t_s, total_s):
+            tq = run.probe.rows["torque_Nm"]
+            if len(tq) > seen["n"]:
+                new = max(tq[seen["n"]:])
+                seen["n"], seen["peak"] = len(tq), new if seen["peak"] is None else max(seen["peak"], new)
+            report(float(t_s), float(total_s), float(tq[-1]) if len(tq) else None, seen["peak"])
+
+    run.advance(progress, should_stop)
+    return run.result()
+
+
+def _pool_case(key: str, args, stop_event, progress_queue) -> Result | None:
+    """A case in a pool worker: None (not run) if its caller was stopped while it waited."""
+    if stop_event.is_set():
+        return None
+    report = None if progress_queue is None else lambda *p: progress_queue.put((key, *p))
+    return _simulate(args, _PolledStop(stop_event, POOL_POLL_S), report)
 
 
 def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | None = None,
-             scheduler: str | None = None, should_stop=None, on_done=None) -> dict[str, Result]:
+             scheduler: str | None = None, should_stop=None, on_done=None, progress=None,
+             pool: CasePool | None = None) -> dict[str, Result]:
     """Simulate each named scenario; identical scenarios run once.
 
-    ``jobs > 1`` runs them in a process pool of that many workers (the platform's default start
-    method). ``scheduler`` (a Dask scheduler address, ``tcp://host:8786``) runs them on that Dask
-    cluster instead (``pip install distributed``; the workers need quiltroll installed). Results
-    are identical to a serial run either way (MuJoCo is deterministic).
+    ``jobs > 1`` runs them in a :class:`quiltroll.pool.CasePool` of that many workers (the
+    platform's default start method) made for this call; ``pool`` runs them in that pool instead,
+    shared with other callers (``jobs`` is then ignored). Either way this call has at most one case
+    per worker queued or running, and hands out the next as one ends, so the cases of callers sharing
+    a pool take turns. ``scheduler`` (a Dask scheduler address, ``tcp://host:8786``) runs them on
+    that Dask cluster instead (``pip install distributed``; the workers need quiltroll installed).
+    Results are identical to a serial run either way (MuJoCo is deterministic).
 
-    ``should_stop()`` turning true (a :class:`quiltroll.interrupt.StopRequest`) stops the running
-    cases at their next record (``stop_reason = "interrupted"``) and starts no more: the returned
-    dict then holds only the cases that ran (not on Dask).
+    ``should_stop()`` turning true (a :class:`quiltroll.interrupt.StopRequest`) stops this call's
+    running cases at their next record (``stop_reason = "interrupted"``) and starts no more (a
+    case waiting in a shared pool's queue never starts): the returned dict then holds only the
+    cases that ran (not on Dask). Other callers of a shared pool go on.
 
     ``on_done(names, result, n_done, n_cases)`` is called as each case ends (the names sharing
-    that scenario; on Dask once all have ended): a study's progress.
+    that scenario; on Dask once all have ended), and ``progress(p)`` (a :class:`CaseProgress`)
+    about every simulated half second of each running case (not on Dask): a study's progress.
+    Both are called in the caller's thread.
     """
     unique: dict[str, Scenario] = {}
     key_of: dict[str, str] = {}
@@ -82,44 +126,74 @@ def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | 
         unique.setdefault(key, sc)
     keys = list(unique)
     work = {k: (unique[k], duration_s) for k in keys}
+    names_of = {k: [n for n in scenarios if key_of[n] == k] for k in keys}
     by_key: dict[str, Result] = {}
 
     def finished(k: str, res: Result) -> None:
         by_key[k] = res
         if on_done is not None:
-            on_done([n for n in scenarios if key_of[n] == k], res, len(by_key), len(keys))
+            on_done(names_of[k], res, len(by_key), len(keys))
+
+    def reporter(k: str):
+        if progress is None:
+            return None
+        return lambda *p: progress(CaseProgress(names_of[k], keys.index(k) + 1, len(keys), *p))
 
     if scheduler is not None:
         got = _run_on_dask(scheduler, list(work.values()), should_stop)
         for k, r in zip(keys, got):
             if r is not None:
                 finished(k, r)
-    elif jobs <= 1 or len(work) == 1:
+    elif pool is None and (jobs <= 1 or len(work) == 1):
         for k in keys:
-            finished(k, _simulate(work[k], should_stop))
             if should_stop is not None and should_stop():
                 break
+            finished(k, _simulate(work[k], should_stop, reporter(k)))
+    elif pool is None:
+        with CasePool(min(jobs, len(work))) as own:
+            _run_in_pool(own, work, should_stop, finished, reporter)
     else:
-        ctx = multiprocessing.get_context()
-        stop_event = ctx.Event()
-        workers = min(jobs, len(work))
-        queued = list(keys)
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
-                                 initargs=(stop_event,)) as ex:
-            running: dict = {}
-            while queued or running:
-                # hand out a case only when a worker is free: a stop then starts none of the rest
-                while queued and len(running) < workers and not stop_event.is_set():
-                    k = queued.pop(0)
-                    running[ex.submit(_simulate, work[k])] = k
-                if not running:
-                    break
-                done, _ = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
-                for f in done:
-                    finished(running.pop(f), f.result())
-                if should_stop is not None and should_stop():
-                    stop_event.set()  # the running cases stop at their next record
+        _run_in_pool(pool, work, should_stop, finished, reporter)
     return {name: by_key[key_of[name]] for name in scenarios if key_of[name] in by_key}
+
+
+def _run_in_pool(pool: CasePool, work: dict, should_stop, finished, reporter) -> None:
+    """:func:`run_many`'s cases ``work`` (key -> arguments) in ``pool``, at most one per worker at a
+    time; its wait loop wakes every 0.2 s to pass on progress and look at ``should_stop``."""
+    stop_event = pool.event()
+    reports = {k: reporter(k) for k in work}
+    updates = pool.queue() if any(reports.values()) else None
+    queued, running, stopped = list(work), {}, False
+    try:
+        while queued or running:
+            stopped = stopped or (should_stop is not None and should_stop())
+            if stopped:
+                stop_event.set()  # the running cases stop at their next record
+                for f in running:
+                    f.cancel()  # succeeds for a case still waiting in the pool's queue
+            # hand out a case only when a worker is free: a stop then starts none of the rest
+            while queued and len(running) < pool.workers and not stopped:
+                k = queued.pop(0)
+                running[pool.submit(_pool_case, k, work[k], stop_event, updates)] = k
+            if not running:
+                break
+            done, _ = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
+            while updates is not None and not updates.empty():  # a case's last report comes before its end
+                k, *p = updates.get()
+                reports[k](*p)
+            for f in done:
+                k = running.pop(f)
+                res = None if f.cancelled() else f.result()
+                if res is not None:
+                    finished(k, res)
+    except BaseException:
+        stop_event.set()  # a case failed (or the caller was interrupted): stop this call's other cases
+        raise
+
+
+def workers(jobs: int, pool: CasePool | None) -> int:
+    """How many workers :func:`run_many` gives the cases (for a study's report; 1: serial)."""
+    return pool.workers if pool is not None else max(jobs, 1)
 
 
 def cut_short(scenarios: dict[str, Scenario], results: dict[str, Result]) -> tuple[list[str], list[str]]:
@@ -128,22 +202,18 @@ def cut_short(scenarios: dict[str, Scenario], results: dict[str, Result]) -> tup
     return stopped, [n for n in scenarios if n not in results]
 
 
-class _DaskStop:
-    """A Dask task's ``should_stop``: the cluster-wide event named ``name``, read at most every
-    ``DASK_POLL_S`` of wall time (each read is a round trip to the scheduler)."""
+class _PolledStop:
+    """A case's ``should_stop``: ``is_set()`` of an event in another process (a manager's, or a Dask
+    cluster's), read at most every ``every_s`` of wall time (each read is a round trip)."""
 
-    DASK_POLL_S = 0.5
-
-    def __init__(self, name: str):
-        from distributed import Event
-
-        self.event = Event(name)
+    def __init__(self, event, every_s: float):
+        self.event, self.every_s = event, every_s
         self.last = 0.0
         self.set = False
 
     def __call__(self) -> bool:
         now = time.monotonic()
-        if not self.set and now - self.last >= self.DASK_POLL_S:
+        if not self.set and now - self.last >= self.every_s:
             self.last = now
             self.set = self.event.is_set()
         return self.set
@@ -151,10 +221,12 @@ class _DaskStop:
 
 def _simulate_on_dask(args, stop_name: str) -> Result | None:
     """A Dask task: None (not run) if the study was stopped before it started."""
-    stop = _DaskStop(stop_name)
-    if stop.event.is_set():
+    from distributed import Event
+
+    event = Event(stop_name)
+    if event.is_set():
         return None
-    return _simulate(args, stop)
+    return _simulate(args, _PolledStop(event, DASK_POLL_S))
 
 
 def _run_on_dask(address: str, work: list, should_stop=None) -> list[Result | None]:
@@ -266,17 +338,19 @@ class StudyResult:
 
 
 def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float | None = None,
-           scheduler: str | None = None, should_stop=None, on_done=None) -> StudyResult:
+           scheduler: str | None = None, should_stop=None, on_done=None, progress=None,
+           pool: CasePool | None = None) -> StudyResult:
     """The paper's Table 2: four working conditions (overlays on ``base``), Fig. 9, findings, report.
 
-    Cut short by ``should_stop`` (see :func:`run_many`), it reports the cases it has; a finding
-    needs both of its cases run to the end."""
+    The cases run as :func:`run_many` runs them (``jobs``, ``pool``, ``scheduler``, ``on_done``,
+    ``progress``). Cut short by ``should_stop``, it reports the cases it has; a finding needs both
+    of its cases run to the end."""
     wall0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     scenarios = {name: base.replace(**overlay) for name, overlay in TABLE2.items()}
     results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
-                       on_done=on_done)
+                       on_done=on_done, progress=progress, pool=pool)
     stopped, not_run = cut_short(scenarios, results)
     rows = []
     for name, res in results.items():
@@ -293,7 +367,8 @@ def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float
                out / "fig9_overlay.png")
     findings = _table2_findings(table, set(stopped) | set(not_run))
     wall = time.perf_counter() - wall0
-    path = _table2_report(out, base, scenarios, results, table, findings, jobs, wall, stopped, not_run)
+    path = _table2_report(out, base, scenarios, results, table, findings, workers(jobs, pool), wall, stopped,
+                          not_run)
     return StudyResult(results=results, table=table, findings=findings, report_path=path, wall_s=wall,
                        interrupted=stopped, not_run=not_run)
 
@@ -371,8 +446,11 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall, s
 def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35, 70, 140),
                 timesteps: tuple[float | str, ...] = ("auto", 0.001), gradings: tuple[str, ...] = ("uniform", "roll"),
                 jobs: int = 1, duration_s: float | None = None, scheduler: str | None = None,
-                should_stop=None, on_done=None) -> StudyResult:
+                should_stop=None, on_done=None, progress=None, pool: CasePool | None = None) -> StudyResult:
     """The base scenario at each row grading x rows x time step; how peak and mean torque converge.
+
+    The cases run as :func:`run_many` runs them; cut short by ``should_stop``, it reports the
+    cases it has.
 
     ``*_change`` columns compare each case with the next coarser one of the same grading and time
     step (refined once: ``rows`` from one entry to the next); ``*_vs_finest`` with the finest.
@@ -384,7 +462,7 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
                  base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
                  for g in gradings for r in rows for dt in timesteps}
     results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
-                       on_done=on_done)
+                       on_done=on_done, progress=progress, pool=pool)
     stopped, not_run = cut_short(scenarios, results)
     table_rows = []
     for name, res in results.items():
@@ -421,7 +499,7 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
                          for g, w in worst.items() if w is not None and np.isfinite(w))
               + " Choose the discretisation where the next refinement changes them by less than your tolerance.")
     sections = [
-        ("Summary", f"Base scenario resolved below; {len(results)} runs on {jobs} worker(s), wall {wall:.0f} s."
+        ("Summary", f"Base scenario resolved below; {len(results)} runs on {workers(jobs, pool)} worker(s), wall {wall:.0f} s."
                     + _cut_short_text(stopped, not_run) + "\n\n"
                     + report.md_table(table.to_dict("records"), cols) + "\n\n" + advice),
         ("Figures", "![convergence](convergence.png)\n\n![curves](curves.png)"),
