@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from quiltroll import presets, studies
+from quiltroll.drive import RAMP_S
 from quiltroll.pool import CasePool
 from quiltroll.presets.table2 import STUDIES, TABLE2
 
@@ -121,11 +122,15 @@ def test_progress_reports_time_and_torque_so_far(jobs):
         assert len(mine) >= 3 and all(p.case == case and p.n_cases == 2 and p.total_s == 1.0 for p in mine)
         t = [p.t_s for p in mine]
         assert t == sorted(t) and t[0] < t[-1] == pytest.approx(1.0)
-        peaks = [p.peak_Nm for p in mine]
-        assert peaks == sorted(peaks)  # the largest so far never falls
-        tq = res[name].channels["torque_Nm"]
-        # the last report has seen every record
-        assert mine[-1].torque_Nm == tq[-1] and mine[-1].peak_Nm == tq.max()
+        peaks = [p.peak_Nm for p in mine if p.peak_Nm is not None]  # None during the speed ramp
+        assert len(peaks) >= 1 and peaks == sorted(peaks)  # the largest so far never falls
+        ch = res[name].channels
+        tq = ch["torque_Nm"]
+        # the last report has seen every record: its peak is that of the records after the speed
+        # ramp and the record that ends it (the start-up transient apart, as in the summary)
+        after_ramp = ch["t_s"] > RAMP_S + scs[name].numerics.record_interval_s + 1e-9
+        assert mine[-1].torque_Nm == tq[-1] and mine[-1].peak_Nm == tq[after_ramp].max()
+        assert mine[-1].peak_Nm == res[name].summary["max_torque_Nm"]
         # each report's torque is the record at its time
         for p in mine:
             i = int(np.searchsorted(res[name].channels["t_s"], p.t_s - 1e-9))
@@ -212,3 +217,16 @@ def test_a_failed_snapshot_is_reported_not_swallowed(tmp_path, monkeypatch):
     with pytest.warns(UserWarning, match="case: no rendered snapshot .RuntimeError: no OpenGL context"):
         studies._save_case(tmp_path, "case", sc, res)
     assert (tmp_path / "case" / "sideview.png").exists()  # the side view stands in
+
+
+def test_studies_stopped_before_any_case_report_that_none_ran(tmp_path):
+    # a study's cases can wait in a shared pool behind another caller's and be stopped there
+    import pandas as pd
+
+    st = studies.convergence(tmp_path / "c", _tiny(), rows=(20, 30), timesteps=("auto",), gradings=("uniform",),
+                             should_stop=lambda: True)
+    assert st.results == {} and st.not_run == ["uniform_rows020_dtauto", "uniform_rows030_dtauto"]
+    assert "not run: uniform_rows020_dtauto, uniform_rows030_dtauto" in st.report_path.read_text()
+    t2 = studies.table2(tmp_path / "t", _tiny(), should_stop=lambda: True)
+    assert t2.results == {} and t2.not_run == list(TABLE2)
+    assert len(pd.read_csv(tmp_path / "t" / "table2.csv")) == 0  # a table with its header, no rows

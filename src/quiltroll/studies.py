@@ -63,12 +63,15 @@ class CaseProgress:
     torque_Nm: float | None
     """Drive torque at the last record [N m] (None before the first)."""
     peak_Nm: float | None
-    """Largest drive torque recorded so far [N m]."""
+    """Largest drive torque of the roll-up so far [N m]: after the drive's speed ramp, as the
+    summary's ``max_torque_Nm`` (None before)."""
 
 
 def _simulate(args: tuple[Scenario, float | None], should_stop=None, report=None) -> Result:
-    """One case; ``report(t_s, total_s, torque_Nm, peak_Nm)`` about every simulated half second."""
+    """One case; ``report(t_s, total_s, torque_Nm, peak_Nm)`` about every simulated half second
+    (:class:`CaseProgress`)."""
     from quiltroll import engine
+    from quiltroll.run.summary import rolling_up
 
     sc, duration = args
     run = engine.Run(sc, duration_s=duration, keep_states=STATE_INTERVAL_S)
@@ -77,11 +80,14 @@ def _simulate(args: tuple[Scenario, float | None], should_stop=None, report=None
         seen = {"n": 0, "peak": None}
 
         def progress(t_s, total_s):
-            tq = run.probe.rows["torque_Nm"]
-            if len(tq) > seen["n"]:
-                new = max(tq[seen["n"]:])
-                seen["n"], seen["peak"] = len(tq), new if seen["peak"] is None else max(seen["peak"], new)
-            report(float(t_s), float(total_s), float(tq[-1]) if len(tq) else None, seen["peak"])
+            rows = run.probe.rows
+            n, tq = len(rows["t_s"]), rows["torque_Nm"]
+            new = {k: np.asarray(rows[k][seen["n"]:n]) for k in ("t_s", "phase", "torque_Nm")}
+            up = new["torque_Nm"][rolling_up(new, sc.numerics.record_interval_s)]
+            if len(up):
+                seen["peak"] = float(up.max()) if seen["peak"] is None else max(seen["peak"], float(up.max()))
+            seen["n"] = n
+            report(float(t_s), float(total_s), float(tq[-1]) if n else None, seen["peak"])
 
     run.advance(progress, should_stop)
     return run.result()
@@ -359,7 +365,8 @@ def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float
                                        theory=theory.theory_curve(scenarios[name])), out / f"fig9_{name}.png")
         q = scenarios[name].quilt
         rows.append({"thickness_cm": q.thickness_m * 100, "length_cm": q.length_m * 100, **case_row(name, res)})
-    table = pd.DataFrame(rows)
+    # no rows when stopped before any case started (its cases waiting in a shared pool)
+    table = pd.DataFrame(rows, columns=None if rows else ["thickness_cm", "length_cm", "case"])
     with atomic.replacing(out / "table2.csv") as tmp:
         table.to_csv(tmp, index=False, float_format="%.4g")
     plots.save(plots.overlay_figure({n: r.channels for n, r in results.items()}, smoothed,
@@ -471,7 +478,9 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
         table_rows.append({"grading": scenarios[name].quilt.row_grading, "rows": len(lengths),
                            "dt_ms": res.summary["dt_s"] * 1e3, "fragment_min_cm": lengths.min() * 100,
                            "fragment_max_cm": lengths.max() * 100, **case_row(name, res)})
-    table = pd.DataFrame(table_rows).sort_values(["grading", "dt_ms", "rows"], ascending=[False, False, True])
+    # no rows when stopped before any case started (its cases waiting in a shared pool)
+    table = pd.DataFrame(table_rows, columns=None if table_rows else ["grading", "rows", "dt_ms", "case", "stop"])
+    table = table.sort_values(["grading", "dt_ms", "rows"], ascending=[False, False, True])
     measures = ("peak_Nm", "peak_1s_Nm", "smoothed_peak_Nm", "mean_Nm")
     for _, grp in table.groupby(["grading", "dt_ms"]):
         finest = grp.iloc[-1]

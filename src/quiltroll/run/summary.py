@@ -11,13 +11,18 @@ IN_STEP_DEG = 0.5
 """Slope deviation [deg] under which the two shaft ends count as back in step."""
 
 
+def rolling_up(channels: dict[str, np.ndarray], record_interval_s: float) -> np.ndarray:
+    """Which records are of the roll-up after the drive's speed ramp (and the record interval that
+    ends it): those its peak and mean figures cover."""
+    return (channels["phase"] == 0) & (channels["t_s"] > RAMP_S + record_interval_s + 1e-9)
+
+
 def roll_summary(channels: dict[str, np.ndarray], record_interval_s: float) -> dict:
     """Peak and mean figures of the roll-up after the drive's speed ramp (and the record interval
     that ends it); the start-up transient's peak apart."""
-    ramp_end = RAMP_S + record_interval_s
-    up = (channels["phase"] == 0) & (channels["t_s"] > ramp_end + 1e-9)
+    up = rolling_up(channels, record_interval_s)
     summary = summarize({k: v[up] for k, v in channels.items()})
-    start = channels["t_s"] <= ramp_end + 1e-9
+    start = channels["t_s"] <= RAMP_S + record_interval_s + 1e-9
     summary["startup_max_torque_Nm"] = float(channels["torque_Nm"][start].max()) if start.any() else None
     return summary
 
