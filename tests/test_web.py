@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import socket
 import subprocess
@@ -435,13 +436,23 @@ def test_table2_study_lists_its_cases(page):
     _choose(page, "quilt.grid", "reduced")
     _choose(page, "job-kind", "Table 2 study")
     job = _start(page, "1")
+    progress = job.get_by_test_id("job-progress")
+    # while it runs: the case, its torque so far and an ETA from the pace
+    expect(progress).to_contain_text(re.compile(r"torque now -?\d+\.\d\d N m, peak -?\d+\.\d\d N m; .*ETA \d+ s"),
+                                     timeout=120_000)
     expect(job.get_by_test_id("job-state")).to_have_text("finished", timeout=120_000)
-    # its cases one after the other, each reporting its simulated time (1 and 3 run once: 3 cases)
-    expect(job.get_by_test_id("job-progress")).to_contain_text("case 3: simulated 1.0 s of 1.0 s")
+    # its cases one after the other in the one worker (1 and 3 run once: 3 cases)
+    expect(progress).to_contain_text("case 3 of 3 (case4_t1.5cm_L200cm): simulated 1.0 s of 1.0 s")
+    expect(progress).to_contain_text("3 of 3 cases done")
+    shown_peak = float(re.search(r"peak (-?\d+\.\d\d) N m", progress.inner_text()).group(1))
     job.get_by_test_id("job-show").click()
     rows = page.get_by_test_id("study-table").locator("tbody tr")
     expect(rows).to_have_count(4)  # the four cases of Table 2 (1 and 3, one condition, ran once)
     expect(page.get_by_test_id("study-table")).to_contain_text("case2_t2.0cm_L300cm")
+    # the peak the progress showed last is the last case's peak in the study's table
+    header = page.get_by_test_id("study-table").locator("thead th").all_inner_texts()
+    cells = rows.filter(has_text="case4_t1.5cm_L200cm").locator("td").all_inner_texts()
+    assert shown_peak == pytest.approx(float(cells[header.index("peak_Nm")]), abs=0.005)
 
 
 def test_an_oversized_upload_is_refused_before_it_is_read(server):

@@ -209,19 +209,41 @@ def test_job_queue_runs_reports_progress_and_takes_a_queued_job_off(tmp_path):
         q.shutdown()
 
 
-def test_job_queue_runs_a_convergence_study(tmp_path):
+def test_job_queue_runs_a_convergence_study_in_turns_with_a_run_and_reports_torque_and_eta(tmp_path):
     sc = tmp_path / "quick.toml"
     sc.write_text(QUICK)
+    toml = scenario.load(sc).dumps()
     q = jobs.JobQueue(tmp_path / "runs", workers=1)
+    seen = []
     try:
-        job = q.submit("convergence", scenario.load(sc).dumps(), duration_s=0.5, options={"rows": [20, 30]})
+        job = q.submit("convergence", toml, duration_s=1.0, options={"rows": [20, 30]})
+        run = None
+        deadline = time.time() + 600
+        while job.active and time.time() < deadline:
+            q.poll()
+            seen.append((job.status, job.torque_Nm, job.peak_Nm, job.eta_s))
+            if run is None and job.status == "running":  # another tab's run, into the same one-worker pool
+                run = q.submit("run", toml, duration_s=0.5)
+            time.sleep(0.05)
         _wait(q, job)
+        _wait(q, run)
         assert job.status == "done", job.message
         folder = tmp_path / "runs" / job.name
         assert runs.kind_of(folder) == "convergence"
         table = (folder / "convergence.csv").read_text().splitlines()
         assert len(table) == 1 + 4  # uniform and roll gradings x 20 and 30 rows
-        assert job.case == 4 and job.t_s == pytest.approx(0.5) and job.total_s == pytest.approx(0.5)  # the last case
+        assert job.case == 4 and job.t_s == pytest.approx(1.0) and job.total_s == pytest.approx(1.0)  # the last case
+        assert job.cases_done == job.n_cases == 4 and job.fraction == 1.0
+        # while it ran: torque so far and an ETA
+        assert any(st == "running" and tq is not None and pk is not None and eta is not None and eta > 0
+                   for st, tq, pk, eta in seen)
+        # the last report of the last case saw all its records: the torque at its end, the peak of
+        # its summary (the roll-up after the speed ramp)
+        last = tmp_path / "runs" / job.name / job.case_name
+        assert job.torque_Nm == pytest.approx(runs.timeseries(last)["torque_Nm"].iloc[-1])
+        assert job.peak_Nm == json.loads((last / "summary.json").read_text())["max_torque_Nm"]
+        # the run waited for a case of the study, not for the whole study
+        assert run.status == "done" and job.started < run.started and run.ended < job.ended
     finally:
         q.shutdown()
 

@@ -144,7 +144,8 @@ def _parser() -> argparse.ArgumentParser:
     sv.add_argument("--port", type=_port, default=8765, help="port (default 8765)")
     sv.add_argument("--runs", default="runs/web", help="folder of the run folders (default runs/web)")
     sv.add_argument("--jobs", type=_jobs, default=1,
-                    help="worker processes; further jobs wait in the queue (default 1)")
+                    help="worker processes of the shared pool; further runs and study cases wait in its queue "
+                         "(default 1)")
     va = sub.add_parser("validate", help="compare measured motor currents with a simulation")
     va.add_argument("measured", help="CSV: t_s (or t_ms), optional test, currents NAME_A or NAME_mA")
     src = va.add_mutually_exclusive_group()

@@ -1,5 +1,6 @@
 """A job's card on the Runs tab: state, simulated time of total, torque now, wall time, ETA,
-the live torque plot, cancel and show-results buttons."""
+the live torque plot (a run), the case running and its torque (a study), cancel and show-results
+buttons."""
 
 from __future__ import annotations
 
@@ -46,7 +47,7 @@ class JobCard:
             tq = f"{j.torque_points[-1]:.2f} N m" if j.torque_points else "-"
             self.text.set_text(f"simulated {j.t_s:.1f} s of {total} s; torque now {tq}; wall {j.elapsed_s:.0f} s; "
                                f"ETA {_eta(j)}")
-            self.bar.set_value(min(j.t_s / j.total_s, 1.0) if j.total_s else 0.0)
+            self.bar.set_value(j.fraction)
             if self.plot is not None and len(j.t_points) != self.n_points:
                 self.n_points = len(j.t_points)
                 self.plot.update_figure(figures.live(j.t_points, j.torque_points))
@@ -56,9 +57,19 @@ class JobCard:
                 self.bar.props("indeterminate")
             else:
                 self.bar.props(remove="indeterminate")
-        else:  # a study or sizing: its cases one after the other, each with its simulated time
-            case = (f"case {j.case}: simulated {j.t_s:.1f} s of {j.total_s:.1f} s; " if j.case and j.total_s
-                    else "")
-            self.text.set_text(f"{case}wall {j.elapsed_s:.0f} s (no torque so far nor ETA for a study: "
-                               f"its cases report only their time)")
-            self.bar.set_value(min(j.t_s / j.total_s, 1.0) if j.total_s else 0.0)
+        else:  # a study or sizing: its cases in the shared pool, each reporting its time and torque
+            self.text.set_text(study_progress(j))
+            self.bar.set_value(j.fraction)
+
+
+def _Nm(v: float | None) -> str:
+    return "-" if v is None else f"{v:.2f} N m"
+
+
+def study_progress(j: jobs.Job) -> str:
+    """A study's progress line: the case last reported on (number, name, simulated time, torque
+    now and peak so far), the cases done, wall time and ETA."""
+    case = (f"case {j.case} of {j.n_cases} ({j.case_name}): simulated {j.t_s:.1f} s of {j.total_s:.1f} s; "
+            f"torque now {_Nm(j.torque_Nm)}, peak {_Nm(j.peak_Nm)}; " if j.case else "")
+    done = f"{j.cases_done} of {j.n_cases} cases done; " if j.n_cases else ""
+    return f"{case}{done}wall {j.elapsed_s:.0f} s; ETA {_eta(j)}"

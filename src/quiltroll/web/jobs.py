@@ -1,38 +1,38 @@
-"""Jobs of the web app: runs and studies in one process pool, with live progress and cancel.
+"""Jobs of the web app: runs and studies in one shared process pool, with live progress and cancel.
 
-Every job, whichever tab or user started it, goes into the same :class:`JobQueue`: a process pool
-of ``workers`` processes (one by default), so a second job waits in the queue rather than
-overload the machine. A job's worker writes an ordinary run folder under ``--runs``:
+Every job, whichever tab or user started it, goes into the same :class:`JobQueue`, which owns one
+:class:`quiltroll.pool.CasePool` of ``workers`` processes (one by default, ``quiltroll serve
+--jobs``), so a second job waits in the pool's queue rather than overload the machine. A job
+writes an ordinary run folder under ``--runs``:
 
-- a run goes through ``quiltroll run``'s own code (:func:`quiltroll.cli._run`), so its folder
-  (timeseries, summary, figures, report, states, snapshots) is the CLI's, and reports the records
-  so far about every simulated half second (simulated time, torque so far);
-- a study (``convergence``, ``table2``) or a sizing (``size``) goes through
-  :mod:`quiltroll.studies` / :mod:`quiltroll.sizing_study` with ``jobs=1`` (its cases one after
-  the other in this worker); each case reports its number and simulated time (:class:`_CaseProgress`),
-  not its torque.
+- a run is one call in the pool through ``quiltroll run``'s own code (:func:`quiltroll.cli._run`),
+  so its folder (timeseries, summary, figures, report, states, snapshots) is the CLI's, and
+  reports the records so far about every simulated half second (simulated time, torque so far);
+- a study (``convergence``, ``table2``) or a sizing (``size``) runs its driver in a thread of the
+  server, which calls :mod:`quiltroll.studies` / :mod:`quiltroll.sizing_study` with the shared
+  pool: its cases queue in the pool with other jobs (at most one per worker at a time, so jobs
+  take turns), and each running case reports its number, name, simulated time and torque so far
+  (:class:`quiltroll.studies.CaseProgress`); the driver writes the study's tables and report.
 
 Cancel sets the job's stop event: the engine stops at its next record and the job writes its
-results so far with ``stop_reason = "interrupted"``, as after Ctrl-C on the command line. A job
-still queued is taken off the queue. No UI here.
+results so far with ``stop_reason = "interrupted"``, as after Ctrl-C on the command line; a case
+or run still waiting in the pool never starts. Other jobs go on. No UI here.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
-import signal
 import threading
 import time
 import uuid
-from concurrent.futures import ProcessPoolExecutor
-from concurrent.futures.process import BrokenProcessPool
+from concurrent.futures import Future
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from quiltroll import atomic
 from quiltroll.errors import ScenarioError
+from quiltroll.pool import CasePool
 from quiltroll.web import safety
 
 KINDS = {"run": "run", "convergence": "convergence study", "table2": "Table 2 study", "size": "sizing"}
@@ -51,7 +51,7 @@ META = "web.json"
 
 @dataclass
 class Job:
-    """What the page shows of a job; updated from the worker's messages."""
+    """What the page shows of a job; updated from the pool's messages (a run) or its driver (a study)."""
 
     id: str
     kind: str
@@ -63,7 +63,16 @@ class Job:
     t_points: list[float] = field(default_factory=list)
     torque_points: list[float] = field(default_factory=list)
     case: int = 0
-    """The case a study is running (1, 2, ...; 0 for a run)."""
+    """The case a study last reported on (1, 2, ...; 0 for a run)."""
+    n_cases: int = 0
+    case_name: str = ""
+    torque_Nm: float | None = None
+    """A study's case: drive torque at its last record [N m]."""
+    peak_Nm: float | None = None
+    """A study's case: largest drive torque so far [N m]."""
+    cases_done: int = 0
+    running: dict[str, float] = field(default_factory=dict)
+    """A study's running cases: name -> fraction of its simulated time done (replaced, not changed)."""
     submitted: float = field(default_factory=time.time)
     started: float | None = None
     ended: float | None = None
@@ -81,11 +90,20 @@ class Job:
         return (self.ended or time.time()) - self.started
 
     @property
+    def fraction(self) -> float:
+        """How much of the job is done, 0 to 1: simulated time of total for a run; for a study, its
+        cases done plus the running cases' fractions, of all its cases."""
+        if self.n_cases:
+            return min((self.cases_done + sum(self.running.values())) / self.n_cases, 1.0)
+        return min(self.t_s / self.total_s, 1.0) if self.total_s else 0.0
+
+    @property
     def eta_s(self) -> float | None:
         """Wall seconds left, from the pace so far (None before the first progress)."""
-        if self.status != "running" or not self.total_s or self.t_s <= 0:
+        f = self.fraction
+        if self.status != "running" or f <= 0:
             return None
-        return self.elapsed_s * max(self.total_s - self.t_s, 0.0) / self.t_s
+        return self.elapsed_s * (1.0 - f) / f
 
 
 class _EventStop:
@@ -101,14 +119,8 @@ class _EventStop:
         return self.event.is_set()
 
 
-def _init_worker() -> None:
-    """Pool worker: Ctrl-C on ``quiltroll serve`` goes to the server, which cancels its jobs."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
-
-
-def _work(job_id: str, kind: str, folder: str, duration_s: float | None, options: dict, updates, stop_event) -> dict:
-    """A job in a pool worker: run it into ``folder``; messages ``(job_id, what, ...)`` on ``updates``."""
+def _work(job_id: str, kind: str, folder: str, duration_s: float | None, updates, stop_event) -> dict:
+    """A run or an animation in a pool worker, into ``folder``; messages ``(job_id, what, ...)`` on ``updates``."""
     out = Path(folder)
     updates.put((job_id, "started", time.time()))
     stop = _EventStop(stop_event)
@@ -119,80 +131,53 @@ def _work(job_id: str, kind: str, folder: str, duration_s: float | None, options
 
         render.video(render.Replay.from_dir(out), out / ANIMATION, fps=5.0, width=480, height=360, view="side")
         return {"status": "done"}
-    if kind == "run":
-        from quiltroll import cli
+    from quiltroll import cli
 
-        sent = [0]
+    sent = [0]
 
-        def on_progress(t_s, total_s, rows):
-            n = len(rows["t_s"])
-            i = sent[0]
-            updates.put((job_id, "progress", float(t_s), float(total_s), [float(v) for v in rows["t_s"][i:n]],
-                         [float(v) for v in rows["torque_Nm"][i:n]]))
-            sent[0] = n
+    def on_progress(t_s, total_s, rows):
+        n = len(rows["t_s"])
+        i = sent[0]
+        updates.put((job_id, "progress", float(t_s), float(total_s), [float(v) for v in rows["t_s"][i:n]],
+                     [float(v) for v in rows["torque_Nm"][i:n]]))
+        sent[0] = n
 
-        args = argparse.Namespace(scenario=str(out / INPUT), out=str(out), duration=duration_s, quiet=True,
-                                  checkpoint_every=None, resume=None)
-        code = cli._run(args, stop, on_progress)
-        summary = json.loads((out / "summary.json").read_text())
-        return {"status": "cancelled" if summary["stop_reason"] == "interrupted" else "done", "code": code,
-                "stop_reason": summary["stop_reason"]}
-    from quiltroll import scenario
-
-    base, conds = scenario.load_conditions(out / INPUT)
-    with _CaseProgress(job_id, updates):
-        return _study(kind, out, base, conds, duration_s, options, stop)
+    args = argparse.Namespace(scenario=str(out / INPUT), out=str(out), duration=duration_s, quiet=True,
+                              checkpoint_every=None, resume=None)
+    code = cli._run(args, stop, on_progress)
+    summary = json.loads((out / "summary.json").read_text())
+    return {"status": "cancelled" if summary["stop_reason"] == "interrupted" else "done", "code": code,
+            "stop_reason": summary["stop_reason"]}
 
 
-class _CaseProgress:
-    """While a study runs its cases one after the other in this worker (``jobs=1``), each case's
-    ``engine.simulate`` reports its simulated time: ``(job_id, "case", k, t_s, total_s)``. The
-    studies call ``engine.simulate`` with no progress of their own; this worker process only
-    runs this job, and the engine's function is put back after it."""
+def _drive_study(job: Job, folder: Path, duration_s, options: dict, stop, pool: CasePool) -> dict:
+    """A study's driver, in a thread of the server: its cases go into ``pool``; it updates ``job``."""
+    from quiltroll import conditions, scenario, sizing_study, studies
 
-    def __init__(self, job_id, updates):
-        self.job_id, self.updates, self.case, self.orig = job_id, updates, 0, None
+    def progress(p: studies.CaseProgress) -> None:
+        if job.started is None:
+            job.started, job.status = time.time(), "running"
+        job.case, job.n_cases, job.case_name = p.case, p.n_cases, ", ".join(p.names)
+        job.t_s, job.total_s, job.torque_Nm, job.peak_Nm = p.t_s, p.total_s, p.torque_Nm, p.peak_Nm
+        job.running = {**job.running, p.names[0]: min(p.t_s / p.total_s, 1.0)}
 
-    def __enter__(self):
-        from quiltroll import engine
+    def on_done(names, res, n_done, n_cases) -> None:
+        job.cases_done, job.n_cases = n_done, n_cases
+        job.running = {k: v for k, v in job.running.items() if k != names[0]}
 
-        self.orig = engine.simulate
-
-        def simulate(sc, **kw):
-            self.case += 1
-            k = self.case
-
-            def progress(t_s, total_s):
-                self.updates.put((self.job_id, "case", k, float(t_s), float(total_s)))
-
-            if kw.get("progress") is None:
-                kw["progress"] = progress
-            return self.orig(sc, **kw)
-
-        engine.simulate = simulate
-        return self
-
-    def __exit__(self, *exc):
-        from quiltroll import engine
-
-        engine.simulate = self.orig
-
-
-def _study(kind, out, base, conds, duration_s, options, stop) -> dict:
-    from quiltroll import conditions, sizing_study, studies
-
-    if kind == "table2":
-        res = studies.table2(out, base.replace(quilt={"grid": options.get("grid", "reduced")}), jobs=1,
-                             duration_s=duration_s, should_stop=stop)
-    elif kind == "convergence":
+    base, conds = scenario.load_conditions(folder / INPUT)
+    run = {"duration_s": duration_s, "should_stop": stop, "on_done": on_done, "progress": progress, "pool": pool}
+    if job.kind == "table2":
+        res = studies.table2(folder, base.replace(quilt={"grid": options.get("grid", "reduced")}), **run)
+    elif job.kind == "convergence":
         rows = tuple(int(r) for r in options.get("rows", (35, 70, 140)))
-        res = studies.convergence(out, base, rows=rows, timesteps=("auto",), gradings=("uniform", "roll"),
-                                  jobs=1, duration_s=duration_s, should_stop=stop)
-    elif kind == "size":
-        res = sizing_study.size(out, base, conds or list(conditions.DEFAULTS.values()), jobs=1,
-                                duration_s=duration_s, should_stop=stop)
+        res = studies.convergence(folder, base, rows=rows, timesteps=("auto",), gradings=("uniform", "roll"), **run)
+    elif job.kind == "size":
+        res = sizing_study.size(folder, base, conds or list(conditions.DEFAULTS.values()), **run)
     else:
-        raise ValueError(f"unknown job kind {kind!r}")
+        raise ValueError(f"unknown job kind {job.kind!r}")
+    if not res.results:
+        return {"status": "cancelled", "before_start": True}
     cut = bool(res.interrupted or res.not_run)
     return {"status": "cancelled" if cut else "done", "interrupted": list(res.interrupted),
             "not_run": list(res.not_run)}
@@ -211,23 +196,19 @@ def write_meta(folder: Path, **values) -> None:
 
 
 class JobQueue:
-    """The server's one queue of jobs over a process pool of ``workers`` processes."""
+    """The server's one queue of jobs over one shared :class:`~quiltroll.pool.CasePool` of
+    ``workers`` processes."""
 
     def __init__(self, runs_dir: str | Path, workers: int = 1):
         self.runs_dir = Path(runs_dir)
         self.runs_dir.mkdir(parents=True, exist_ok=True)
         self.workers = workers
-        self._ctx = multiprocessing.get_context("spawn")  # no fork of the server's threads
-        self._manager = self._ctx.Manager()
-        self._updates = self._manager.Queue()
-        self._pool = self._new_pool()
-        self._lock = threading.Lock()
+        self.pool = CasePool(workers, "spawn")  # no fork of the server's threads
+        self._updates = self.pool.queue()
         self.jobs: dict[str, Job] = {}
         self._events: dict[str, object] = {}
-        self._futures: dict[str, object] = {}
-
-    def _new_pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(max_workers=self.workers, mp_context=self._ctx, initializer=_init_worker)
+        self._futures: dict[str, Future] = {}
+        self._drivers: list[threading.Thread] = []
 
     def submit(self, kind: str, toml_text: str, profile_csv: Path | None = None, duration_s: float | None = None,
                options: dict | None = None, label: str = "") -> Job:
@@ -248,17 +229,25 @@ class JobQueue:
         return self._enqueue(job, folder, duration_s, options)
 
     def _enqueue(self, job: Job, folder: Path, duration_s: float | None, options: dict) -> Job:
-        event = self._manager.Event()
-        args = (_work, job.id, job.kind, str(folder), duration_s, options, self._updates, event)
-        with self._lock:
-            self.jobs[job.id] = job
-            self._events[job.id] = event
-            try:
-                fut = self._pool.submit(*args)
-            except BrokenProcessPool:  # a worker died (it would have said why in the server's log)
-                self._pool = self._new_pool()
-                fut = self._pool.submit(*args)
-            self._futures[job.id] = fut
+        event = self.pool.event()
+        self.jobs[job.id] = job
+        self._events[job.id] = event
+        if job.kind in ("run", "animation"):
+            fut = self.pool.submit(_work, job.id, job.kind, str(folder), duration_s, self._updates, event)
+        else:
+            fut = Future()
+            fut.set_running_or_notify_cancel()
+
+            def drive() -> None:
+                try:
+                    fut.set_result(_drive_study(job, folder, duration_s, options, _EventStop(event), self.pool))
+                except BaseException as exc:  # noqa: BLE001 -- shown as the job's failure
+                    fut.set_exception(exc)
+
+            driver = threading.Thread(target=drive, name=f"study {job.name}", daemon=True)
+            self._drivers.append(driver)
+            driver.start()
+        self._futures[job.id] = fut
         fut.add_done_callback(lambda f, j=job: self._finished(j, f))
         return job
 
@@ -288,28 +277,23 @@ class JobQueue:
                                    f"not run: {', '.join(got['not_run']) or 'none'}")
             else:
                 job.status, job.message = "failed", safety.message(exc)
-                if isinstance(exc, BrokenProcessPool):
-                    with self._lock:
-                        self._pool = self._new_pool()
         folder = self.runs_dir / job.name
         if folder.is_dir() and job.kind != "animation":  # an animation leaves its run's state alone
             write_meta(folder, status=job.status, message=job.message)
 
     def cancel(self, job_id: str) -> Job | None:
         """Stop a job: a queued one never starts, a running one stops at its next record and
-        keeps its results so far."""
+        keeps its results so far; other jobs go on."""
         job = self.jobs.get(job_id)
         if job is None or not job.active:
             return job
         job.cancel_requested = True
         self._events[job_id].set()
-        fut = self._futures.get(job_id)
-        if fut is not None:
-            fut.cancel()  # only succeeds while it waits in the queue
+        self._futures[job_id].cancel()  # only succeeds for a run waiting in the pool's queue
         return job
 
     def poll(self) -> None:
-        """Apply the workers' messages to the jobs (call it often, from the server)."""
+        """Apply the runs' messages from the pool to their jobs (call it often, from the server)."""
         while True:
             try:
                 msg = self._updates.get_nowait()
@@ -322,16 +306,16 @@ class JobQueue:
                 if job.status == "queued":
                     job.status = "running"
                 job.started = msg[2]
-            elif msg[1] == "case":
-                _, _, job.case, job.t_s, job.total_s = msg
             elif msg[1] == "progress":
                 _, _, job.t_s, job.total_s, ts, tq = msg
                 job.t_points.extend(ts)
                 job.torque_points.extend(tq)
 
     def shutdown(self) -> None:
-        """Stop every job (each keeps its results so far), then the pool and the manager."""
+        """Stop every job (each keeps its results so far), let the studies write theirs, then stop
+        the pool."""
         for job_id in list(self.jobs):
             self.cancel(job_id)
-        self._pool.shutdown(wait=True, cancel_futures=True)
-        self._manager.shutdown()
+        for driver in self._drivers:
+            driver.join()
+        self.pool.shutdown()
