@@ -248,6 +248,30 @@ def test_job_queue_runs_a_convergence_study_in_turns_with_a_run_and_reports_torq
         q.shutdown()
 
 
+def test_cancel_of_a_study_stops_only_its_cases(tmp_path):
+    sc = tmp_path / "quick.toml"
+    sc.write_text(QUICK)
+    toml = scenario.load(sc).dumps()
+    q = jobs.JobQueue(tmp_path / "runs", workers=1)
+    try:
+        study = q.submit("convergence", toml, duration_s=30.0, options={"rows": [20, 30]})
+        deadline = time.time() + 600
+        while study.case == 0 and time.time() < deadline:  # its first case is running
+            time.sleep(0.05)
+        run = q.submit("run", toml, duration_s=1.0)  # another tab's, waiting behind that case
+        q.cancel(study.id)
+        _wait(q, study)
+        _wait(q, run)
+        assert study.status == "cancelled"
+        assert study.message == ("cut short: uniform_rows020_dtauto; not run: uniform_rows030_dtauto, "
+                                 "roll_rows020_dtauto, roll_rows030_dtauto")
+        s = json.loads((tmp_path / "runs" / study.name / "uniform_rows020_dtauto" / "summary.json").read_text())
+        assert s["stop_reason"] == "interrupted" and 0.0 < s["sim_s"] < 30.0
+        assert run.status == "done" and run.message == "stopped: duration"
+    finally:
+        q.shutdown()
+
+
 def test_serve_options_are_refused_in_one_line(tmp_path, capsys):
     from quiltroll import cli
 
