@@ -183,93 +183,87 @@ def _wait(q, job, timeout=600):  # seconds on a starved machine; about 2 s on a 
     assert not job.active, f"job still {job.status} after {timeout} s"
 
 
-def test_job_queue_runs_reports_progress_and_takes_a_queued_job_off(tmp_path):
+@pytest.fixture
+def queue(tmp_path):
+    """A job queue over a one-worker pool, and the quick scenario's TOML."""
     sc = tmp_path / "quick.toml"
     sc.write_text(QUICK)
-    toml = scenario.load(sc).dumps()
     q = jobs.JobQueue(tmp_path / "runs", workers=1)
     try:
-        first = q.submit("run", toml, duration_s=2.0)
-        queued = q.submit("run", toml, duration_s=1.0)  # waits for the one worker (another tab's job)
-        second = q.submit("run", toml, duration_s=2.0)
-        q.cancel(second.id)
-        _wait(q, first)
-        _wait(q, queued)
-        _wait(q, second)
-        assert queued.status == "done" and queued.started >= first.ended - 0.5  # one after the other
-        assert first.status == "done" and first.message == "stopped: duration"
-        assert first.t_s == pytest.approx(2.0) and first.total_s == pytest.approx(2.0)
-        s = json.loads((tmp_path / "runs" / first.name / "summary.json").read_text())
-        assert len(first.torque_points) == len(first.t_points) == 200  # every record, 10 ms apart
-        assert max(first.torque_points) == pytest.approx(s["max_torque_Nm"])
-        assert second.status == "cancelled"
-        assert runs.kind_of(tmp_path / "runs" / second.name) == "incomplete"
-        assert json.loads((tmp_path / "runs" / second.name / jobs.META).read_text())["status"] == "cancelled"
+        yield q, scenario.load(sc).dumps()
     finally:
         q.shutdown()
 
 
-def test_job_queue_runs_a_convergence_study_in_turns_with_a_run_and_reports_torque_and_eta(tmp_path):
-    sc = tmp_path / "quick.toml"
-    sc.write_text(QUICK)
-    toml = scenario.load(sc).dumps()
-    q = jobs.JobQueue(tmp_path / "runs", workers=1)
+def test_job_queue_runs_reports_progress_and_takes_a_queued_job_off(tmp_path, queue):
+    q, toml = queue
+    first = q.submit("run", toml, duration_s=2.0)
+    queued = q.submit("run", toml, duration_s=1.0)  # waits for the one worker (another tab's job)
+    second = q.submit("run", toml, duration_s=2.0)
+    q.cancel(second.id)
+    _wait(q, first)
+    _wait(q, queued)
+    _wait(q, second)
+    assert queued.status == "done" and queued.started >= first.ended - 0.5  # one after the other
+    assert first.status == "done" and first.message == "stopped: duration"
+    assert first.t_s == pytest.approx(2.0) and first.total_s == pytest.approx(2.0)
+    s = json.loads((tmp_path / "runs" / first.name / "summary.json").read_text())
+    assert len(first.torque_points) == len(first.t_points) == 200  # every record, 10 ms apart
+    assert max(first.torque_points) == pytest.approx(s["max_torque_Nm"])
+    assert second.status == "cancelled"
+    assert runs.kind_of(tmp_path / "runs" / second.name) == "incomplete"
+    assert json.loads((tmp_path / "runs" / second.name / jobs.META).read_text())["status"] == "cancelled"
+
+
+def test_job_queue_runs_a_convergence_study_in_turns_with_a_run_and_reports_torque_and_eta(tmp_path, queue):
+    q, toml = queue
     seen = []
-    try:
-        job = q.submit("convergence", toml, duration_s=1.0, options={"rows": [20, 30]})
-        run = None
-        deadline = time.time() + 600
-        while job.active and time.time() < deadline:
-            q.poll()
-            seen.append((job.status, job.torque_Nm, job.peak_Nm, job.eta_s))
-            if run is None and job.status == "running":  # another tab's run, into the same one-worker pool
-                run = q.submit("run", toml, duration_s=0.5)
-            time.sleep(0.05)
-        _wait(q, job)
-        _wait(q, run)
-        assert job.status == "done", job.message
-        folder = tmp_path / "runs" / job.name
-        assert runs.kind_of(folder) == "convergence"
-        table = (folder / "convergence.csv").read_text().splitlines()
-        assert len(table) == 1 + 4  # uniform and roll gradings x 20 and 30 rows
-        assert job.case == 4 and job.t_s == pytest.approx(1.0) and job.total_s == pytest.approx(1.0)  # the last case
-        assert job.cases_done == job.n_cases == 4 and job.fraction == 1.0
-        # while it ran: torque so far and an ETA
-        assert any(st == "running" and tq is not None and pk is not None and eta is not None and eta > 0
-                   for st, tq, pk, eta in seen)
-        # the last report of the last case saw all its records: the torque at its end, the peak of
-        # its summary (the roll-up after the speed ramp)
-        last = tmp_path / "runs" / job.name / job.case_name
-        assert job.torque_Nm == pytest.approx(runs.timeseries(last)["torque_Nm"].iloc[-1])
-        assert job.peak_Nm == json.loads((last / "summary.json").read_text())["max_torque_Nm"]
-        # the run waited for a case of the study, not for the whole study
-        assert run.status == "done" and job.started < run.started and run.ended < job.ended
-    finally:
-        q.shutdown()
+    job = q.submit("convergence", toml, duration_s=1.0, options={"rows": [20, 30]})
+    run = None
+    deadline = time.time() + 600
+    while job.active and time.time() < deadline:
+        q.poll()
+        seen.append((job.status, job.torque_Nm, job.peak_Nm, job.eta_s))
+        if run is None and job.status == "running":  # another tab's run, into the same one-worker pool
+            run = q.submit("run", toml, duration_s=0.5)
+        time.sleep(0.05)
+    _wait(q, job)
+    _wait(q, run)
+    assert job.status == "done", job.message
+    folder = tmp_path / "runs" / job.name
+    assert runs.kind_of(folder) == "convergence"
+    table = (folder / "convergence.csv").read_text().splitlines()
+    assert len(table) == 1 + 4  # uniform and roll gradings x 20 and 30 rows
+    assert job.case == 4 and job.t_s == pytest.approx(1.0) and job.total_s == pytest.approx(1.0)  # the last case
+    assert job.cases_done == job.n_cases == 4 and job.fraction == 1.0
+    # while it ran: torque so far and an ETA
+    assert any(st == "running" and tq is not None and pk is not None and eta is not None and eta > 0
+               for st, tq, pk, eta in seen)
+    # the last report of the last case saw all its records: the torque at its end, the peak of
+    # its summary (the roll-up after the speed ramp)
+    last = folder / job.case_name
+    assert job.torque_Nm == pytest.approx(runs.timeseries(last)["torque_Nm"].iloc[-1])
+    assert job.peak_Nm == json.loads((last / "summary.json").read_text())["max_torque_Nm"]
+    # the run waited for a case of the study, not for the whole study
+    assert run.status == "done" and job.started < run.started and run.ended < job.ended
 
 
-def test_cancel_of_a_study_stops_only_its_cases(tmp_path):
-    sc = tmp_path / "quick.toml"
-    sc.write_text(QUICK)
-    toml = scenario.load(sc).dumps()
-    q = jobs.JobQueue(tmp_path / "runs", workers=1)
-    try:
-        study = q.submit("convergence", toml, duration_s=30.0, options={"rows": [20, 30]})
-        deadline = time.time() + 600
-        while study.case == 0 and time.time() < deadline:  # its first case is running
-            time.sleep(0.05)
-        run = q.submit("run", toml, duration_s=1.0)  # another tab's, waiting behind that case
-        q.cancel(study.id)
-        _wait(q, study)
-        _wait(q, run)
-        assert study.status == "cancelled"
-        assert study.message == ("cut short: uniform_rows020_dtauto; not run: uniform_rows030_dtauto, "
-                                 "roll_rows020_dtauto, roll_rows030_dtauto")
-        s = json.loads((tmp_path / "runs" / study.name / "uniform_rows020_dtauto" / "summary.json").read_text())
-        assert s["stop_reason"] == "interrupted" and 0.0 < s["sim_s"] < 30.0
-        assert run.status == "done" and run.message == "stopped: duration"
-    finally:
-        q.shutdown()
+def test_cancel_of_a_study_stops_only_its_cases(tmp_path, queue):
+    q, toml = queue
+    study = q.submit("convergence", toml, duration_s=30.0, options={"rows": [20, 30]})
+    deadline = time.time() + 600
+    while study.case == 0 and time.time() < deadline:  # its first case is running
+        time.sleep(0.05)
+    run = q.submit("run", toml, duration_s=1.0)  # another tab's, waiting behind that case
+    q.cancel(study.id)
+    _wait(q, study)
+    _wait(q, run)
+    assert study.status == "cancelled"
+    assert study.message == ("cut short: uniform_rows020_dtauto; not run: uniform_rows030_dtauto, "
+                             "roll_rows020_dtauto, roll_rows030_dtauto")
+    s = json.loads((tmp_path / "runs" / study.name / "uniform_rows020_dtauto" / "summary.json").read_text())
+    assert s["stop_reason"] == "interrupted" and 0.0 < s["sim_s"] < 30.0
+    assert run.status == "done" and run.message == "stopped: duration"
 
 
 def test_serve_options_are_refused_in_one_line(tmp_path, capsys):
