@@ -79,7 +79,8 @@ def _page() -> None:
 
             start.on_click(on_start)
         with ui.tab_panel(t_runs):
-            ui.label("Every tab's jobs share one queue: a job waits until a worker is free.").classes("text-sm")
+            ui.label("Every tab's jobs share one process pool: a run, or a study's next case, waits until a "
+                     "worker is free.").classes("text-sm")
             job_box = ui.column().classes("w-full")
         with ui.tab_panel(t_res):
             with ui.row().classes("items-end gap-4"):
