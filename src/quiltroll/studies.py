@@ -508,7 +508,8 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
                          for g, w in worst.items() if w is not None and np.isfinite(w))
               + " Choose the discretisation where the next refinement changes them by less than your tolerance.")
     sections = [
-        ("Summary", f"Base scenario resolved below; {len(results)} runs on {workers(jobs, pool)} worker(s), wall {wall:.0f} s."
+        ("Summary", f"Base scenario resolved below; {len(results)} runs on {workers(jobs, pool)} worker(s), "
+                    f"wall {wall:.0f} s."
                     + _cut_short_text(stopped, not_run) + "\n\n"
                     + report.md_table(table.to_dict("records"), cols) + "\n\n" + advice),
         ("Figures", "![convergence](convergence.png)\n\n![curves](curves.png)"),
