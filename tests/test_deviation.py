@@ -180,11 +180,25 @@ def test_full_scale_mismatch_runs_past_where_cylinder_segments_diverged():
     cylinder segments it diverged at 16.7 s: at a junction the convex collider gave a fragment of
     the neighbouring column a contact 106 mm deep, which kicked the quilt's hinges to 1400 rad/s
     in one step. The capsules are smooth there: 20 s without a bad state, every contact shallower
-    than the felt's thickness (30 mm)."""
-    sc = scenario.load(EXAMPLES / "deviation_mismatch.toml")
+    than the felt's thickness (30 mm). On the grid it diverged on: 6 columns and segments."""
+    sc = scenario.load(EXAMPLES / "deviation_mismatch.toml").replace(quilt={"columns": 6}, machine={"shaft_segments": 6})
     assert sc.numerics.timestep_s == "auto"
     res = engine.simulate(sc, duration_s=20.0)
     assert res.summary["stable"], res.summary["stop_reason"]
     assert res.summary["sim_s"] == pytest.approx(20.0)
     assert res.summary["dt_s"] == pytest.approx(0.002)
+    assert np.max(res.channels["max_penetration_m"]) < sc.quilt.thickness_m
+
+
+@pytest.mark.slow
+def test_full_scale_crooked_quilt_on_12_columns_runs_through_its_start():
+    """The 60 m quilt hung 10 cm crooked (the example: 12 columns) at the study's 0.5 ms step. At
+    1 ms the edge column, which carries its motor's torque wound tight on the tube (up to 27 kN
+    on two contacts), fluttered from 4.5 s on and the run diverged at 5.95 s. 8 s without a bad
+    state, past the tube's bow (largest near 6 s), every contact shallower than the felt (30 mm)."""
+    sc = scenario.load(EXAMPLES / "deviation_length.toml")
+    assert sc.quilt.n_columns == 12 and sc.numerics.timestep_s == deviation_study.MAX_STEP_S["length"]
+    res = engine.simulate(sc, duration_s=8.0)
+    assert res.summary["stable"], res.summary["stop_reason"]
+    assert res.summary["sim_s"] == pytest.approx(8.0)
     assert np.max(res.channels["max_penetration_m"]) < sc.quilt.thickness_m

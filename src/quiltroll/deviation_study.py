@@ -40,10 +40,11 @@ AT_S = (30.0, 60.0)
 
 DEFAULT_DURATION_S = 60.0
 
-MAX_STEP_S = {"length": 1.0e-3}
-"""Cause -> the largest time step [s] its runs take. The crooked quilt at the 60 m base's
-automatic 2 ms: its 10 m columns yawed on the skewed shaft by up to 0.7 deg and the run diverged
-within 5 s; at 1 ms it ran (docs/machine.md)."""
+MAX_STEP_S = {"length": 5.0e-4}
+"""Cause -> the largest time step [s] its runs take. The crooked quilt on the 60 m base: at the
+automatic 2 ms its columns yawed on the skewed shaft and the run diverged within 5 s; at 1 ms it
+ran on 6 columns but diverged on 12 at 5.95 s (the edge column, carrying the end motor's torque
+wound tight on the tube, fluttered); at 0.5 ms it runs on 12 and 24 (docs/machine.md)."""
 
 
 def cases(base: Scenario, causes: tuple[str, ...]) -> dict[str, Scenario]:
