@@ -440,6 +440,7 @@ def test_table2_study_lists_its_cases(page):
     # while it runs: the case, its torque so far and an ETA from the pace
     expect(progress).to_contain_text(re.compile(r"torque now -?\d+\.\d\d N m, peak -?\d+\.\d\d N m; .*ETA \d+ s"),
                                      timeout=120_000)
+    _shot(page, "study_running")
     expect(job.get_by_test_id("job-state")).to_have_text("finished", timeout=120_000)
     # its cases one after the other in the one worker (1 and 3 run once: 3 cases)
     expect(progress).to_contain_text("case 3 of 3 (case4_t1.5cm_L200cm): simulated 1.0 s of 1.0 s")
