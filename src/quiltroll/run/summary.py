@@ -11,10 +11,15 @@ IN_STEP_DEG = 0.5
 """Slope deviation [deg] under which the two shaft ends count as back in step."""
 
 
+def _startup(channels: dict[str, np.ndarray], record_interval_s: float) -> np.ndarray:
+    """Which records are of the drive's speed ramp and the record interval that ends it."""
+    return channels["t_s"] <= RAMP_S + record_interval_s + 1e-9
+
+
 def rolling_up(channels: dict[str, np.ndarray], record_interval_s: float) -> np.ndarray:
     """Which records are of the roll-up after the drive's speed ramp (and the record interval that
     ends it): those its peak and mean figures cover."""
-    return (channels["phase"] == 0) & (channels["t_s"] > RAMP_S + record_interval_s + 1e-9)
+    return (channels["phase"] == 0) & ~_startup(channels, record_interval_s)
 
 
 def roll_summary(channels: dict[str, np.ndarray], record_interval_s: float) -> dict:
@@ -22,7 +27,7 @@ def roll_summary(channels: dict[str, np.ndarray], record_interval_s: float) -> d
     that ends it); the start-up transient's peak apart."""
     up = rolling_up(channels, record_interval_s)
     summary = summarize({k: v[up] for k, v in channels.items()})
-    start = channels["t_s"] <= RAMP_S + record_interval_s + 1e-9
+    start = _startup(channels, record_interval_s)
     summary["startup_max_torque_Nm"] = float(channels["torque_Nm"][start].max()) if start.any() else None
     return summary
 
