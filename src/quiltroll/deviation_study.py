@@ -40,6 +40,14 @@ AT_S = (30.0, 60.0)
 
 DEFAULT_DURATION_S = 60.0
 
+CORRECTED = "+pi"
+"""Suffix of a case's name with the correction: ``CAUSE`` runs without it, ``CAUSE+pi`` with it."""
+
+
+def cause_of(case: str) -> str:
+    """The cause a case's name (``CAUSE`` or ``CAUSE+pi``) runs."""
+    return case.removesuffix(CORRECTED)
+
 MAX_STEP_S = {"length": 5.0e-4}
 """Cause -> the largest time step [s] its runs take. The crooked quilt on the 60 m base: at the
 automatic 2 ms its columns yawed on the skewed shaft and the run diverged within 5 s; at 1 ms it
@@ -59,7 +67,7 @@ def cases(base: Scenario, causes: tuple[str, ...]) -> dict[str, Scenario]:
             if dt > MAX_STEP_S[cause]:
                 sc = sc.replace(numerics={"timestep_s": MAX_STEP_S[cause]})
         out[cause] = sc.replace(control={"enabled": False})
-        out[f"{cause}+pi"] = sc.replace(control={"enabled": True})
+        out[cause + CORRECTED] = sc.replace(control={"enabled": True})
     return out
 
 
@@ -74,7 +82,7 @@ def at(ch: dict[str, np.ndarray], name: str, t_s: float) -> float | None:
 def case_row(name: str, sc: Scenario, res: Result) -> dict:
     """One row of the table."""
     ch, s = res.channels, res.summary
-    row: dict = {"case": name, "cause": name.split("+")[0], "correction": sc.control.enabled,
+    row: dict = {"case": name, "cause": cause_of(name), "correction": sc.control.enabled,
                  "stop": s["stop_reason"], "simulated_s": float(ch["t_s"][-1]) if len(ch["t_s"]) else 0.0,
                  "wall_s": s.get("wall_s")}
     for t in AT_S:
@@ -154,7 +162,7 @@ def deviation(out_dir: str | Path, base: Scenario, causes: tuple[str, ...] = tup
     for name, res in results.items():
         d = res.save(out / name)
         if len(res.channels["t_s"]):
-            plots.save(plots.fig7_figure(res.channels, title=f"{name}: {CAUSES[name.split('+')[0]][0]}"), d / "fig7.png")
+            plots.save(plots.fig7_figure(res.channels, title=f"{name}: {CAUSES[cause_of(name)][0]}"), d / "fig7.png")
         rows.append(case_row(name, scs[name], res))
     table = pd.DataFrame(rows)
     effect = _effect(table, results) if len(table) else pd.DataFrame()
@@ -162,7 +170,7 @@ def deviation(out_dir: str | Path, base: Scenario, causes: tuple[str, ...] = tup
         table.to_csv(tmp, index=False, float_format="%.5g")
     with atomic.replacing(out / "effect.csv") as tmp:
         effect.to_csv(tmp, index=False, float_format="%.4g")
-    plots.save(plots.skew_figure({n: r.channels for n, r in results.items() if len(r.channels["t_s"])}), out / "skew.png")
+    plots.save(plots.skew_figure({n: r.channels for n, r in results.items() if len(r.channels["t_s"])}, cause_of), out / "skew.png")
     wall = time.perf_counter() - wall0
     path = _report(out, base, scs, results, table, effect, studies.workers(jobs, pool), wall, stopped, not_run)
     return DeviationResult(results, table, effect, path, wall, stopped, not_run)
@@ -179,11 +187,11 @@ def _report(out, base, scs, results, table, effect, jobs, wall, stopped, not_run
     ecols = [("cause", "cause", ""), (f"removed_{t1}", f"skew removed at {t1}", ".0%"),
              (f"removed_{t2}", f"at {t2}", ".0%"), ("halved_from_s", "halved from [s]", ".1f"),
              ("circulating_cost_Nm", "extra circulating torque [N m]", ".0f")]
-    what = "\n".join(f"- `{c}`: {CAUSES[c][0]}" for c in dict.fromkeys(n.split("+")[0] for n in scs))
+    what = "\n".join(f"- `{c}`: {CAUSES[c][0]}" for c in dict.fromkeys(map(cause_of, scs)))
     per_case = "\n\n".join(f"**{n}**\n\n![{n}]({n}/fig7.png)" for n in results if (out / n / "fig7.png").exists())
     sections = [
         ("Summary", f"{len(results)} runs on {jobs} worker(s), wall {wall:.0f} s. Causes:\n\n{what}\n\n"
-                    f"`+pi`: with the position-detection PI correction ([control] of the base scenario)."
+                    f"`{CORRECTED}`: with the position-detection PI correction ([control] of the base scenario)."
                     + studies._cut_short_text(stopped, not_run) + "\n\n"
                     + report.md_table(table.to_dict("records"), cols)),
         ("What the correction does", report.md_table(effect.to_dict("records"), ecols) if len(effect) else "no pair ran"),

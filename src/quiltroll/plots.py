@@ -170,16 +170,17 @@ def fig7_figure(ch: dict, title: str = ""):
     return fig
 
 
-def skew_figure(channels: dict[str, dict]):
+def skew_figure(channels: dict[str, dict], cause_of):
     """The skew of the shaft in the roof plane against time for each case of a deviation study:
-    one colour per cause, solid without and dashed with the correction (``CAUSE+pi``)."""
+    one colour per cause (``cause_of(name)``), solid without and dashed with the correction (a
+    name that is not its cause's)."""
     fig = Figure(figsize=(9, 5))
     ax = fig.subplots()
     colours: dict[str, str] = {}
     for name, ch in channels.items():
-        cause = name.split("+")[0]
+        cause = cause_of(name)
         colour = colours.setdefault(cause, f"C{len(colours)}")
-        ax.plot(ch["t_s"], ch["skew_deg"], color=colour, ls="--" if "+" in name else "-", lw=1.0, label=name)
+        ax.plot(ch["t_s"], ch["skew_deg"], color=colour, ls="--" if name != cause else "-", lw=1.0, label=name)
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("skew in the roof plane [deg] (+: left end leads)")
