@@ -193,8 +193,8 @@ def test_full_scale_mismatch_runs_past_where_cylinder_segments_diverged():
 @pytest.mark.slow
 def test_full_scale_crooked_quilt_on_12_columns_runs_through_its_start():
     """The 60 m quilt hung 10 cm crooked (the example: 12 columns) at the study's 0.5 ms step. At
-    1 ms the edge column, which carries its motor's torque wound tight on the tube (up to 27 kN
-    on two contacts), fluttered from 4.5 s on and the run diverged at 5.95 s. 8 s without a bad
+    1 ms the edge column at the long end, its wound layers pressed on the tube with up to 27 kN
+    on two contacts, fluttered from 4.5 s on and the run diverged at 5.95 s. 8 s without a bad
     state, past the tube's bow (largest near 6 s), every contact shallower than the felt (30 mm)."""
     sc = scenario.load(EXAMPLES / "deviation_length.toml")
     assert sc.quilt.n_columns == 12 and sc.numerics.timestep_s == deviation_study.MAX_STEP_S["length"]

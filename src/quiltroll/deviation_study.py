@@ -51,8 +51,8 @@ def cause_of(case: str) -> str:
 MAX_STEP_S = {"length": 5.0e-4}
 """Cause -> the largest time step [s] its runs take. The crooked quilt on the 60 m base: at the
 automatic 2 ms its columns yawed on the skewed shaft and the run diverged within 5 s; at 1 ms it
-ran on 6 columns but diverged on 12 at 5.95 s (the edge column, carrying the end motor's torque
-wound tight on the tube, fluttered); at 0.5 ms it runs on 12 and 24 (docs/machine.md)."""
+ran on 6 columns but diverged on 12 at 5.95 s (the edge column at the long end, its wound layers
+pressed on the tube with up to 27 kN, fluttered); at 0.5 ms it runs on 12 and 24 (docs/machine.md)."""
 
 
 def cases(base: Scenario, causes: tuple[str, ...]) -> dict[str, Scenario]:
