@@ -51,6 +51,9 @@ def test_layouts_and_motors_by_hand(sized):
         # the middle and two ends twist a quarter of one end (T L/8 against T L/2)
         assert g.loc["middle", "shaft_twist_deg"] == pytest.approx(g.loc["one_end", "shaft_twist_deg"] / 4)
         assert g.loc["two_ends", "shaft_twist_deg"] == pytest.approx(g.loc["one_end", "shaft_twist_deg"] / 4)
+        # the roll's radius at the 1 s peak lies between the bare shaft's and the full roll's
+        r_full = math.sqrt(0.033**2 + 0.015 * 1.0 / math.pi)  # Eq. 9: 1.0 m of a 1.5 cm quilt
+        assert 0.033 <= g.loc["one_end", "peak_radius_m"] <= 1.05 * r_full
         # each motor is the smallest rating that covers 1.5 x its torque at 0.5 efficiency
         for lay, r in g.iterrows():
             need = 1.5 * r["motor_torque_Nm"]
@@ -113,6 +116,24 @@ def test_bad_conditions_are_one_line_errors(tmp_path, capsys, extra, argv, field
     assert cli.main(["size", str(p), "--out", str(tmp_path / "o"), *argv]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"quiltroll: error: {field}") and "\n" not in err
+
+
+def test_edge_lag_is_the_twist_on_the_roll_radius_by_hand():
+    """The 60 m template's 76 x 4 mm tube, J = pi/32 (0.076^4 - 0.068^4) = 1.176e-6 m^4, G J =
+    79.3 GPa x J = 9.33e4 N m^2, under a 4470 N m 1 s peak at a roll radius of 0.10 m. From one end
+    the far end twists T L / (2 G J) = 4470 x 60 / 1.865e5 = 1.438 rad (82.4 deg), so the quilt
+    there winds 1.438 rad less and its edge trails by 0.10 m x 1.438 = 144 mm; from the middle or
+    both ends a quarter, 36 mm. A condition that never ran past its start-up has no lag."""
+    from quiltroll import scenario, sizing_study
+
+    sc = scenario.load("liaoshen_60x8")
+    cond = {"condition": "snow", "peak_1s_Nm": 4470.0, "peak_radius_m": 0.10, "holding_Nm": None,
+            "static_holding_Nm": 2650.0}
+    lag = {r["layout"]: r["edge_lag_mm"] for r in sizing_study.layout_rows(sc, cond, 1.5)}
+    assert lag["one_end"] == pytest.approx(143.8, rel=2e-3)
+    assert lag["middle"] == pytest.approx(35.9, rel=2e-3) and lag["two_ends"] == pytest.approx(35.9, rel=2e-3)
+    none = sizing_study.layout_rows(sc, dict(cond, peak_1s_Nm=None, peak_radius_m=None), 1.5)
+    assert all("edge_lag_mm" not in r for r in none)
 
 
 def test_answer_names_a_standard_tube_when_the_shaft_is_too_weak():

@@ -54,6 +54,8 @@ def condition_row(sc: Scenario, cond: conditions.Condition, res: Result) -> dict
         "areal_density_kg_m2": sc.quilt.areal_density_kg_m2,  # sc: the scenario under the condition
         "peak_Nm": s["max_torque_Nm"],
         "peak_1s_Nm": float(smooth.max()) if len(smooth) else None,
+        # the roll's radius at that peak: the lever of the shaft's twist on the quilt's edge
+        "peak_radius_m": float(up_ch["roll_radius_m"][int(np.argmax(smooth))]) if len(smooth) else None,
         "peak_power_W": float(smooth.max()) * omega if len(smooth) else None,
         "theory_peak_Nm": s["max_theory_torque_Nm"],
         "k_fitted": k_fit,
@@ -94,6 +96,11 @@ def layout_rows(sc: Scenario, cond_row: dict, service_factor: float,
             "motor_speed_rpm": mo.gear_ratio * omega * 60.0 / (2.0 * math.pi),
             "shaft_safety_factor": load.safety_factor,
             "shaft_twist_deg": math.degrees(load.twist_rad),
+            # the quilt where the shaft is twisted most winds that angle less than at the drive
+            # point, so its edge trails by r x twist (quasi-static, at the peak's roll radius;
+            # the quilt's own coupling across the width lessens it: docs/machine.md)
+            "edge_lag_mm": (1e3 * cond_row["peak_radius_m"] * load.twist_rad
+                            if cond_row.get("peak_radius_m") is not None else None),
             "brake_Nm": (sizing.brake_torque_Nm(holding, service_factor) / motors) if holding is not None else None,
             "self_locking": sizing.self_locks(mo.efficiency),
         })
@@ -199,7 +206,7 @@ def _report(out, base, conds, rows, text, service_factor, stopped, not_run) -> N
             ("theory_peak_Nm", "theory peak [N m]", ".1f"), ("k_fitted", "fitted k", ".3f"),
             ("motor_torque_Nm", "per motor [N m]", ".1f"), ("motor_kW", "motor [kW]", "g"),
             ("motors", "motors", ""), ("shaft_safety_factor", "shaft safety", ".1f"),
-            ("shaft_twist_deg", "twist [deg]", ".2f"), ("holding_Nm", "holding, moving [N m]", ".1f"),
+            ("shaft_twist_deg", "twist [deg]", ".2f"), ("edge_lag_mm", "edge lag [mm]", ".0f"), ("holding_Nm", "holding, moving [N m]", ".1f"),
             ("static_holding_Nm", "holding, at rest [N m]", ".1f"),
             ("brake_Nm", "brake per motor [N m]", ".1f"), ("stop", "run ended", "")]
     cut = studies._cut_short_text(stopped, not_run)
