@@ -122,7 +122,7 @@ def show_sizing(folder: Path) -> None:
     _zip_link(folder.name)
     ui.markdown(info["answer"]).props("data-testid=sizing-answer")
     keep = ["condition", "layout", "peak_Nm", "peak_1s_Nm", "theory_peak_Nm", "motor_torque_Nm", "motor_kW",
-            "motors", "shaft_safety_factor", "shaft_twist_deg", "brake_Nm", "stop"]
+            "motors", "shaft_safety_factor", "shaft_twist_deg", "edge_lag_mm", "brake_Nm", "stop"]
     df = pd.DataFrame(info["rows"])
     _table(df[[c for c in keep if c in df.columns]] if len(df) else df, "sizing-table")
     for png in sorted(folder.glob("torque_*.png")):
