@@ -98,7 +98,7 @@ def layout_rows(sc: Scenario, cond_row: dict, service_factor: float,
             "shaft_twist_deg": math.degrees(load.twist_rad),
             # the quilt where the shaft is twisted most winds that angle less than at the drive
             # point, so its edge trails by r x twist (quasi-static, at the peak's roll radius;
-            # the quilt's own coupling across the width lessens it: docs/machine.md)
+            # the quilt's own coupling across the width lessens it: docs/assumptions.md, "Sizing")
             "edge_lag_mm": (1e3 * cond_row["peak_radius_m"] * load.twist_rad
                             if cond_row.get("peak_radius_m") is not None else None),
             "brake_Nm": (sizing.brake_torque_Nm(holding, service_factor) / motors) if holding is not None else None,
