@@ -44,6 +44,13 @@ def torque_figure(ch: dict, title: str = "", theory: dict | None = None):
     return fig
 
 
+def _legend(ax, **kw) -> None:
+    """The axes' legend, if anything on them is labelled (a study stopped before any case ran
+    draws an empty figure, and matplotlib warns on a legend of nothing)."""
+    if ax.get_legend_handles_labels()[1]:
+        ax.legend(**kw)
+
+
 def save(fig, path: str | Path) -> Path:
     with atomic.replacing(path) as tmp:
         fig.savefig(tmp, dpi=120)
@@ -60,7 +67,7 @@ def overlay_figure(channels: dict[str, dict], smoother, title: str = ""):
     ax.set_xlabel("time [s]")
     ax.set_ylabel("drive torque [N m]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, ncol=2)
+    _legend(ax, fontsize=8, ncol=2)
     if title:
         ax.set_title(title)
     fig.tight_layout()
@@ -94,8 +101,8 @@ def convergence_figure(table):
         a.grid(alpha=0.3)
     ax.set_ylabel("torque [N m]")
     ax2.set_ylabel("mean torque / mean theory [-]")
-    ax.legend(fontsize=6)
-    ax2.legend(fontsize=7)
+    _legend(ax, fontsize=6)
+    _legend(ax2, fontsize=7)
     fig.tight_layout()
     return fig
 
@@ -185,6 +192,6 @@ def skew_figure(channels: dict[str, dict], cause_of):
     ax.set_xlabel("time [s]")
     ax.set_ylabel("skew in the roof plane [deg] (+: left end leads)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, ncol=2)
+    _legend(ax, fontsize=8, ncol=2)
     fig.tight_layout()
     return fig
