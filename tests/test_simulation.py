@@ -208,3 +208,23 @@ def test_energies_with_a_model_built_without_them():
     for key in ("potential0_J", "potential_J", "kinetic_J", "motor_J"):
         assert given[key] == own[key], key
     assert b.model.opt.enableflags == flags
+
+
+def test_roof_contacts_take_the_scenarios_time_constant():
+    """Every fragment-roof contact's solref is ``contact.timeconst_s`` and ``dampratio``, as
+    documented. (The roof geom has the higher priority, so its own solref wins the mix; until
+    issue 24 it was left at MuJoCo's default 0.02 s, five times softer than the preset's 4 ms.)"""
+    import mujoco
+
+    from quiltroll.model import build
+
+    sc = _roof_only(columns=1, rows=20).replace(contact={"timeconst_s": 0.006, "dampratio": 0.8})
+    b = build(sc)
+    d = mujoco.MjData(b.model)
+    roof = b.model.geom("roof").id
+    for _ in range(50):
+        mujoco.mj_step(b.model, d)
+    con = d.contact[: d.ncon]
+    on_roof = (con.geom1 == roof) | (con.geom2 == roof)
+    assert on_roof.sum() >= 5  # the laid quilt lies on it
+    np.testing.assert_allclose(con.solref[on_roof], np.tile([0.006, 0.8], (int(on_roof.sum()), 1)))

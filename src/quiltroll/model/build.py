@@ -48,7 +48,7 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     solref = [sc.contact.timeconst_s, sc.contact.dampratio]
 
     double = sc.machine.layout == "double"
-    _roof_geom(spec, profile, 0.5 * sc.greenhouse.length_m + 0.05, sc)
+    _roof_geom(spec, profile, 0.5 * sc.greenhouse.length_m + 0.05, sc, solref)
     # Initial layout: joint points on the roof offset by half a thickness + gap; the shaft sits on
     # the quilt's lower end (the layer to be wound lies between roll and roof), on its thickest column.
     h_max = q.thickness_m * float(column_scales(q)[0].max())

@@ -18,10 +18,15 @@ contacts, the mean torque of the first 6 s equal to 4 digits, the reduced roll-u
 0.4 % and its mean within 0.02 %."""
 
 
-def _roof_geom(spec: mujoco.MjSpec, profile: RoofProfile, half_len: float, sc: Scenario) -> None:
-    """The roof as one convex body: the profile's hull extruded along the shaft, plus the ground."""
+def _roof_geom(spec: mujoco.MjSpec, profile: RoofProfile, half_len: float, sc: Scenario,
+               solref: list[float]) -> None:
+    """The roof as one convex body: the profile's hull extruded along the shaft, plus the ground.
+
+    Their ``solref`` is the scenario's contact (``contact.timeconst_s``, ``dampratio``): the roof's
+    ``priority`` makes its parameters those of every fragment-roof contact, so a geom left at
+    MuJoCo's default (0.02 s) would set them instead (it did until issue 24)."""
     body = spec.worldbody
-    common = dict(contype=_WORLD, conaffinity=_SHAFT | _EVEN | _ODD, priority=1,
+    common = dict(contype=_WORLD, conaffinity=_SHAFT | _EVEN | _ODD, priority=1, solref=solref,
                   friction=[sc.contact.friction_roof, 0.005, 0.0001], rgba=[0.55, 0.75, 0.85, 0.6])
     # A convex hull of the profile sampled every ROOF_FACET_M, extruded along the shaft. (A
     # cylinder primitive for arc roofs ran 30 % faster, but MuJoCo's native CCD let long box
