@@ -1,5 +1,6 @@
 """Operating conditions: overlays by hand, bad input, and the order of the loads they cause."""
 
+import numpy as np
 import pytest
 
 from quiltroll import conditions, engine, presets
@@ -10,6 +11,7 @@ def test_overlays_by_hand(default_scenario):
     sc = default_scenario  # 100 kg/m^3 x 0.015 m = 1.5 kg/m^2 dry
     wet = conditions.apply(sc, conditions.DEFAULTS["wet"])
     assert wet.quilt.areal_density_kg_m2 == pytest.approx(3.0)  # doubled
+    assert wet.quilt.dry_areal_density_kg_m2 == pytest.approx(1.5)  # the felt itself unchanged
     assert (wet.contact.friction_roof, wet.contact.friction_shaft) == (0.7, 0.4)
     snow = conditions.apply(sc, conditions.DEFAULTS["snow"])
     # 1.5 + 0.5 x 0.1 m x 100 kg/m^3 = 6.5 kg/m^2
@@ -49,3 +51,39 @@ def test_wet_and_snow_load_the_drive_more_than_dry():
         means[kind] = res.summary["mean_torque_Nm"]
     assert means["wet"] > means["dry"] and means["snow"] > means["dry"]
     assert means["snow"] > means["wet"]
+
+
+def test_deep_snow_is_carried_as_an_added_load_not_a_density(default_scenario):
+    """0.6 m of snow (the kind's 100 kg/m^3, half carried) on the 1.5 kg/m^2 quilt: folded into the
+    density it gave 31.5 / 0.015 m = 2100 kg/m^3, outside quilt.density_kg_m3's (0, 2000]. By hand
+    (docs/assumptions.md) the roll carries 0.5 x 0.6 m x 100 kg/m^3 = 30 kg/m^2, 31.5 in all; the
+    felt's density and thickness stay the dry quilt's."""
+    sc = default_scenario
+    deep = conditions.from_table("deep_snow", {"kind": "snow", "snow_depth_m": 0.6})
+    under = conditions.apply(sc, deep)
+    assert under.quilt.added_load_kg_m2 == pytest.approx(30.0)
+    assert under.quilt.areal_density_kg_m2 == pytest.approx(31.5)
+    assert (under.quilt.density_kg_m3, under.quilt.thickness_m) == (100.0, 0.015)
+    # the wet quilt's water, 1.0 x its dry 1.5 kg/m^2, is an added load too
+    wet = conditions.apply(sc, conditions.DEFAULTS["wet"])
+    assert wet.quilt.added_load_kg_m2 == pytest.approx(1.5) and wet.quilt.density_kg_m3 == 100.0
+
+
+def test_built_quilt_carries_the_added_load(default_scenario):
+    """The default 35 x 10 grid with 2 kg/m^2 added: the fragments' masses sum to (1.5 + 2) kg/m^2
+    x 3 m x 3 m = 31.5 kg; each fragment (0.3 m x 3/35 m x 0.015 m, the dry thickness) is a box of
+    mass 3.5 x 0.3 x 3/35 = 0.09 kg whose inertia is m (b^2 + c^2) / 12 about each axis."""
+    from quiltroll.model import build
+
+    sc = default_scenario.replace(quilt={"added_load_kg_m2": 2.0})
+    b = build(sc)
+    m = b.model
+    assert sum(m.body_mass[i] for i in b.frag_body.reshape(-1)) == pytest.approx(31.5, rel=1e-9)
+    lx, ly, h = 0.3, 3.0 / 35, 0.015
+    mass = 3.5 * lx * ly
+    g = m.geom("geom_r10_c03").id
+    np.testing.assert_allclose(2 * m.geom_size[g], [lx, ly, h], rtol=1e-9)
+    body = m.geom_bodyid[g]
+    assert m.body_mass[body] == pytest.approx(mass, rel=1e-9)
+    box = mass / 12 * np.array([ly**2 + h**2, lx**2 + h**2, lx**2 + ly**2])
+    np.testing.assert_allclose(np.sort(m.body_inertia[body]), np.sort(box), rtol=1e-9)

@@ -62,3 +62,16 @@ def test_theory_curve_of_default(default_scenario):
     # on the roof the slope falls monotonically as the roll climbs
     on_roof = c["slope_deg"] > 0
     assert np.all(np.diff(c["slope_deg"][on_roof]) < 0)
+
+
+def test_added_load_is_the_same_torque_as_a_denser_quilt(default_scenario):
+    """Two routes to one number: 1.5 kg/m^2 of added load on the 100 kg/m^3 x 0.015 m quilt, and
+    the density doubled to 200 kg/m^3 (200 x 0.015 = 3.0 = 1.5 + 1.5 kg/m^2), give the same
+    theory torque along the path; and both exceed the dry quilt's."""
+    loaded = default_scenario.replace(quilt={"added_load_kg_m2": 1.5})
+    denser = default_scenario.replace(quilt={"density_kg_m3": 200.0})
+    a, b = theory.theory_curve(loaded), theory.theory_curve(denser)
+    np.testing.assert_allclose(a["theory_torque_Nm"], b["theory_torque_Nm"], rtol=1e-12)
+    np.testing.assert_allclose(a["t_s"], b["t_s"], rtol=1e-12)
+    dry = theory.theory_curve(default_scenario)["theory_torque_Nm"]
+    assert (a["theory_torque_Nm"][1:] > dry[1:]).all()

@@ -5,9 +5,11 @@ conditions"); each can be changed.
 - **wet**: the quilt takes up water, ``water_uptake`` times its dry mass, and a wet quilt's
   friction on film and steel differs from a dry one's;
 - **snow**: ``snow_depth_m`` of snow of ``snow_density_kg_m3`` on the laid quilt, of which the roll
-  carries ``snow_carried`` (the rest slides off and is not modelled): it is added to the quilt's
-  areal mass;
+  carries ``snow_carried`` (the rest slides off and is not modelled);
 - **icy**: the roof film is iced, ``friction_roof`` falls.
+
+Water and snow are carried as the quilt's ``added_load_kg_m2``: they add to its mass, not to its
+density (which would also have to stay in range) nor to its thickness or stiffness.
 """
 
 from __future__ import annotations
@@ -88,16 +90,23 @@ def from_table(name: str, table: dict) -> Condition:
     return dataclasses.replace(DEFAULTS[kind], name=name, **values)
 
 
+def added_load_kg_m2(sc: Scenario, cond: Condition) -> float:
+    """The load [kg/m^2] ``cond`` adds to the quilt: the water, ``water_uptake`` x the dry areal
+    density, plus the carried snow, ``snow_carried`` x ``snow_depth_m`` x ``snow_density_kg_m3``."""
+    return (sc.quilt.dry_areal_density_kg_m2 * cond.water_uptake
+            + cond.snow_carried * cond.snow_depth_m * cond.snow_density_kg_m3)
+
+
 def areal_density_kg_m2(sc: Scenario, cond: Condition) -> float:
-    """The quilt's areal density [kg/m^2] under ``cond``: dry x (1 + uptake) plus the carried snow."""
-    q = sc.quilt
-    return q.areal_density_kg_m2 * (1.0 + cond.water_uptake) + cond.snow_carried * cond.snow_depth_m * cond.snow_density_kg_m3
+    """The quilt's areal density [kg/m^2] under ``cond``: the scenario's plus :func:`added_load_kg_m2`."""
+    return sc.quilt.areal_density_kg_m2 + added_load_kg_m2(sc, cond)
 
 
 def apply(sc: Scenario, cond: Condition) -> Scenario:
-    """The scenario under ``cond``: the quilt's density raised to :func:`areal_density_kg_m2` (its
-    thickness kept), the contacts' friction replaced where the condition sets it."""
-    quilt = {"density_kg_m3": areal_density_kg_m2(sc, cond) / sc.quilt.thickness_m}
+    """The scenario under ``cond``: :func:`added_load_kg_m2` added to the quilt's
+    ``added_load_kg_m2`` (its density and thickness kept), the contacts' friction replaced where
+    the condition sets it."""
+    quilt = {"added_load_kg_m2": sc.quilt.added_load_kg_m2 + added_load_kg_m2(sc, cond)}
     contact = {k: getattr(cond, k) for k in ("friction_roof", "friction_shaft", "friction_quilt")
                if getattr(cond, k) is not None}
     return sc.replace(quilt=quilt, contact=contact)

@@ -83,7 +83,11 @@ class Quilt:
     """Insulation quilt and its fragment grid.
 
     ``width_m`` along the shaft [m]; ``length_m`` down the roof [m]; ``thickness_m`` [m];
-    ``density_kg_m3`` bulk density [kg/m^3] (areal density = density x thickness);
+    ``density_kg_m3`` bulk density [kg/m^3] of the dry quilt (its areal density = density x
+    thickness); ``added_load_kg_m2`` [kg/m^2] a uniform load the whole quilt carries besides
+    (water taken up, snow wound in with the roll; what the operating conditions set): it adds to
+    the fragments' mass and inertia and to the theory's areal mass, not to the thickness or the
+    stiffness;
     ``youngs_modulus_Pa`` in-plane (tensile) modulus and ``poisson_ratio`` for Eq. 2 [Pa, -];
     ``bending_stiffness_Nm`` out-of-plane bending rigidity per unit width D [N m] (N m^2/m), or
     "auto" for an isotropic plate's ``E h^3 / 12``: it sets the bushings' out-of-plane bending and
@@ -114,6 +118,8 @@ class Quilt:
     length_m: float = _f(0, 100)
     thickness_m: float = _f(MIN_THICKNESS_M, 0.5, lo_open=False)
     density_kg_m3: float = _f(0, 2000)
+    # up to 1e4: room for every legal condition on every legal quilt (5 x 1000 water + 2 m x 917 snow)
+    added_load_kg_m2: float = _f(0, 1e4, lo_open=False, unit="kg/m^2")
     youngs_modulus_Pa: float = _f(0, 1e12)
     poisson_ratio: float = _f(-1, 0.5, lo_open=True, hi_open=True)
     bending_stiffness_Nm: float | str = _f(0, 1e6, lo_open=False, unit="N m", auto=True)
@@ -140,9 +146,15 @@ class Quilt:
         return self.patch_load_kg_m2 * max(self.patch_to_m - self.patch_from_m, 0.0) * self.length_m
 
     @property
-    def areal_density_kg_m2(self) -> float:
-        """Mass per unit area [kg/m^2] (the paper's rho in Eq. 8)."""
+    def dry_areal_density_kg_m2(self) -> float:
+        """The dry quilt's mass per unit area [kg/m^2]: density x thickness."""
         return self.density_kg_m3 * self.thickness_m
+
+    @property
+    def areal_density_kg_m2(self) -> float:
+        """Mass per unit area [kg/m^2] the quilt carries (the paper's rho in Eq. 8): the dry
+        quilt's plus ``added_load_kg_m2`` (a patch's load not included)."""
+        return self.dry_areal_density_kg_m2 + self.added_load_kg_m2
 
     @property
     def bending_rigidity_Nm(self) -> float:

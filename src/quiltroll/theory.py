@@ -75,7 +75,8 @@ def scenario_parameters(sc) -> dict:
         from quiltroll.machine import frame_masses_kg
 
         hung, towed = frame_masses_kg(sc.frame)
-    # a wet or snow patch spread over the whole quilt (the theory has one areal mass)
+    # the quilt's areal mass with its added load, and a wet or snow patch spread over the whole
+    # quilt (the theory has one areal mass)
     areal = q.areal_density_kg_m2 + q.patch_mass_kg / (q.width_m * q.length_m)
     return dict(width_m=q.width_m, areal_density_kg_m2=areal, shaft_mass_kg=sh.mass_kg + hung,
                 shaft_radius_m=sh.radius_m, thickness_m=q.thickness_m, towed_mass_kg=towed)

@@ -62,7 +62,8 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
         parent = spec.worldbody
         for r in range(nr):
             ly = lengths[r]
-            frag_mass = (q.areal_density_kg_m2 * h_scale[c] * rho_scale[c] + patch[c]) * lx * ly
+            frag_mass = (q.dry_areal_density_kg_m2 * h_scale[c] * rho_scale[c] + q.added_load_kg_m2
+                         + patch[c]) * lx * ly
             if r == 0:
                 pos, quat = [x_c, joints[0][0], joints[0][1]], _quat(frames[0])
             else:
