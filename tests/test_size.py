@@ -159,3 +159,20 @@ def test_answer_names_a_standard_tube_when_the_shaft_is_too_weak():
     assert [r["layout"] for r in two] == ["two_ends"]
     assert sizing_study.answer(sc, two).startswith("For this greenhouse: 2 x 2.2 kW motors (two-end drive)")
     assert "shaft 88.9 x 4.0 mm" in sizing_study.answer(sc, two)
+
+
+def test_sizing_docstrings_hold_no_control_characters():
+    # regression: a docstring's \t and \r (of \tan, \rho) became a tab and a carriage return;
+    # every string statement of the module (module, class, function and attribute docstrings) as
+    # Python reads it may hold newlines only
+    import ast
+    import inspect
+    import re
+
+    tree = ast.parse(inspect.getsource(sizing))
+    docs = [n.value.value for n in ast.walk(tree)
+            if isinstance(n, ast.Expr) and isinstance(n.value, ast.Constant) and isinstance(n.value.value, str)]
+    assert len(docs) > 10  # the module's docstrings were found
+    bad = [(d[:60], sorted(set(re.findall(r"[\x00-\x09\x0b-\x1f\x7f]", d)))) for d in docs
+           if re.search(r"[\x00-\x09\x0b-\x1f\x7f]", d)]
+    assert bad == []

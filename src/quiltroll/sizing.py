@@ -83,7 +83,7 @@ def self_locks(forward_efficiency: float) -> bool:
     back-driving efficiency at or below 0, i.e. a forward efficiency at or below 50 %.
 
     The textbook rule. The exact limit (lead angle = friction angle) lies at
-    :math:`(1 - \tan^2\rho)/2`, 49.5 % for mu = 0.1, so the rule is optimistic in that band; and it is
+    :math:`(1 - \\tan^2\\rho)/2`, 49.5 % for mu = 0.1, so the rule is optimistic in that band; and it is
     static: vibration can back-drive a gear that holds at rest, which is why the sizing also names
     a brake torque."""
     return back_driving_efficiency(forward_efficiency) <= 0.0
