@@ -266,6 +266,21 @@ def test_cancel_of_a_study_stops_only_its_cases(tmp_path, queue):
     assert run.status == "done" and run.message == "stopped: duration"
 
 
+def test_a_dead_progress_queue_is_raised_not_swallowed(tmp_path):
+    # regression: poll() caught every exception while reading the runs' messages, so a manager
+    # that had died froze every job's card without a word; only an empty queue is nothing to do
+    q = jobs.JobQueue(tmp_path / "runs", workers=1)
+    manager = q.pool._manager._process
+    try:
+        q.poll()  # the empty queue: returns
+        manager.kill()  # the manager dies, as when the OS kills it
+        manager.join()
+        with pytest.raises((EOFError, OSError)):  # a proxy to a dead manager: broken pipe
+            q.poll()
+    finally:
+        q.pool._executor.shutdown()
+
+
 def test_serve_options_are_refused_in_one_line(tmp_path, capsys):
     from quiltroll import cli
 

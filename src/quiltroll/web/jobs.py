@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import queue
 import threading
 import time
 import uuid
@@ -293,11 +294,12 @@ class JobQueue:
         return job
 
     def poll(self) -> None:
-        """Apply the runs' messages from the pool to their jobs (call it often, from the server)."""
+        """Apply the runs' messages from the pool to their jobs (call it often, from the server).
+        Any error but an empty queue is raised: a dead manager must not freeze the cards silently."""
         while True:
             try:
                 msg = self._updates.get_nowait()
-            except Exception:  # noqa: BLE001 -- queue.Empty through the manager's proxy
+            except queue.Empty:  # the manager's proxy raises the queue's own Empty
                 return
             job = self.jobs.get(msg[0])
             if job is None:
