@@ -16,7 +16,11 @@ def test_default_is_the_paper_setup(default_scenario):
     assert (sc.shaft.mass_kg, sc.shaft.diameter_m, sc.drive.speed_deg_s) == (16.08, 0.066, 16.8)
     # Table 2 case 1, Section 4.3 (350 fragments), Section 2 (mu)
     assert (sc.quilt.thickness_m, sc.quilt.length_m) == (0.015, 3.0)
-    assert sc.quilt.rows * sc.quilt.columns == 350
+    # the paper's 350 fragments, 35 uniform rows x 10 columns, as the named example (issue 24: the
+    # default runs 70 rows graded to the roll on the reduced model, uniform across the width)
+    grid = scenario.load(Path(__file__).parent.parent / "examples" / "paper_grid.toml")
+    assert grid.n_rows * grid.quilt.n_columns == 350 and grid.quilt.row_grading == "uniform"
+    assert (sc.n_rows, sc.quilt.row_grading, sc.quilt.built_grid, sc.quilt.n_columns) == (70, "roll", "reduced", 1)
     assert sc.quilt.poisson_ratio == 0.35
     # the paper's E = 1.32 GPa (solid polypropylene) stays available as a named example, with
     # Eq. 2's isotropic bending D = E h^3 / 12
@@ -162,7 +166,7 @@ def test_plausibility_bounds_refuse_absurd_but_legal_values(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert err == "quiltroll: error: quilt.thickness_m: must be in [0.005, 0.5]; got 1e-06"
     with pytest.raises(ScenarioError, match=r"quilt.rows: rows x columns must be at most 4000 fragments; got 200 x 30"):
-        presets.default().replace(quilt={"rows": 200, "columns": 30})
+        presets.default().replace(quilt={"rows": 200, "columns": 30, "grid": "full"})
 
 
 def test_report_rounds_to_the_digits_a_value_carries():
@@ -173,8 +177,13 @@ def test_report_rounds_to_the_digits_a_value_carries():
          "mean_torque_Nm": 14.2831, "max_theory_torque_Nm": 21.0311, "mean_abs_dev_from_theory_Nm": 4.1234,
          "max_abs_dev_from_theory_Nm": 11.96, "final_rolled_length_m": 2.9012, "sim_s": 93.1, "wall_s": 78.53,
          "dt_s": 0.0011679266, "stop_reason": "wound"}
+    s |= {"peak_1s_Nm": 28.9749, "t_at_peak_1s_s": 86.95000001, "slope_at_peak_1s_deg": 21.6612,
+          "grid_error": {"available": True, "estimate": {"peak_1s_Nm": 4.4551, "mean_torque_Nm": 1.4349,
+                                                         "max_torque_Nm": 6.7}}}
     rows = {r["quantity"]: r["value"] for r in run_summary_rows(s)}
-    assert rows["peak drive torque"] == "30.5 N m at t = 87.4 s, roof slope 12.4 deg"
+    assert rows["raw peak (grid-dependent: spikes under 0.1 s)"] == "30.5 N m at t = 87.4 s, roof slope 12.4 deg"
+    assert rows["1 s peak drive torque (sizes the motor)"] == "29.0 +- 4.5 N m (grid) at t = 87.0 s, roof slope 21.7 deg"
+    assert rows["mean drive torque"] == "14.3 +- 1.4 N m (grid)"
     assert rows["simulated"] == "93.1 s in 79 s wall, time step 1.168 ms"
     assert rows["stop"].startswith("the quilt was wound up")
 
@@ -198,3 +207,24 @@ def test_full_scale_templates_fit_their_roofs(name):
     rows = sc.row_lengths_m
     assert float(rows.min()) == pytest.approx(sc.quilt.thickness_m) and float(rows.max()) < 0.08
     assert float(rows.mean()) == pytest.approx(0.05, rel=0.01)
+
+
+def test_auto_grid_is_reduced_only_where_the_run_is_uniform_across_the_width(tmp_path):
+    """grid = "auto" (the default) builds one column of full width for a single-layout run of a
+    uniform quilt, and the full grid of ``columns`` for anything left-right; it stays "auto" in the
+    resolved scenario, so a change made later re-resolves it."""
+    sc = presets.default()
+    assert sc.quilt.grid == "auto" and sc.quilt.built_grid == "reduced" and sc.quilt.column_width_m == 3.0
+    for change in ({"quilt": {"thickness_gradient": 0.1}}, {"quilt": {"density_gradient": -0.2}},
+                   {"quilt": {"patch_load_kg_m2": 2.0, "patch_from_m": 0.0, "patch_to_m": 1.0}},
+                   {"machine": {"layout": "double"}}):
+        other = sc.replace(**change)
+        assert (other.quilt.built_grid, other.quilt.n_columns) == ("full", 10), change
+    assert 'grid = "auto"' in sc.dumps()
+    (tmp_path / "s.toml").write_text(sc.dumps())
+    again = scenario.load(tmp_path / "s.toml")
+    assert again.quilt.built_grid == "reduced"
+    # an explicit choice is kept
+    assert sc.replace(quilt={"grid": "full"}).quilt.n_columns == 10
+    with pytest.raises(ScenarioError, match="thickness_gradient"):
+        sc.replace(quilt={"grid": "reduced", "thickness_gradient": 0.1})

@@ -66,16 +66,34 @@ def _num(value: float | None, digits: int, unit: str = "") -> str:
     return f"{value:.{digits}f}" + (f" {unit}" if unit else "")
 
 
+def _with_error(s: dict, key: str, digits: int = 1) -> str:
+    """``X +- e N m (grid)`` with the grid error of summary ``s`` (:mod:`quiltroll.grid_error`), or
+    ``X N m`` and why there is none."""
+    value = _num(s.get(key), digits)
+    ge = s.get("grid_error")
+    if not ge:
+        return f"{value} N m"
+    if not ge["available"]:
+        return f"{value} N m (grid error not estimated: {ge['reason']})"
+    e = ge["estimate"][key]
+    return f"{value} +- {_num(e, digits)} N m (grid)" if e is not None else f"{value} N m"
+
+
 def run_summary_rows(s: dict) -> list[dict]:
     """The summary of a run as (quantity, value) rows, each rounded to the digits it carries
     (torques to 0.1 N m on the 1:5 model's 10-30 N m, times to the 0.1 s of the records)."""
     rows = []
+    if s.get("grid"):
+        rows.append({"quantity": "grid", "value": s["grid"]})
     if s.get("max_torque_Nm") is not None:
         rows += [
-            {"quantity": "peak drive torque", "value": f"{_num(s['max_torque_Nm'], 1, 'N m')} at t = "
-                                                        f"{_num(s['t_at_max_s'], 1, 's')}, roof slope "
-                                                        f"{_num(s['slope_at_max_deg'], 1, 'deg')}"},
-            {"quantity": "mean drive torque", "value": _num(s["mean_torque_Nm"], 1, "N m")},
+            {"quantity": "1 s peak drive torque (sizes the motor)",
+             "value": f"{_with_error(s, 'peak_1s_Nm')} at t = {_num(s.get('t_at_peak_1s_s'), 1, 's')}, roof slope "
+                      f"{_num(s.get('slope_at_peak_1s_deg'), 1, 'deg')}"},
+            {"quantity": "mean drive torque", "value": _with_error(s, "mean_torque_Nm")},
+            {"quantity": "raw peak (grid-dependent: spikes under 0.1 s)",
+             "value": f"{_num(s['max_torque_Nm'], 1, 'N m')} at t = {_num(s['t_at_max_s'], 1, 's')}, roof slope "
+                      f"{_num(s['slope_at_max_deg'], 1, 'deg')}"},
             {"quantity": "theory peak (Eq. 13)", "value": _num(s["max_theory_torque_Nm"], 1, "N m")},
             {"quantity": "mean / max abs(simulation - theory)",
              "value": f"{_num(s['mean_abs_dev_from_theory_Nm'], 1)} / {_num(s['max_abs_dev_from_theory_Nm'], 1, 'N m')}"},
@@ -128,11 +146,15 @@ def run_lines(s: dict) -> list[str]:
     """The few lines ``quiltroll run`` prints of a run's summary ``s``: peak and theory, the two
     ends and the shaft (double layout), the release."""
     lines: list[str] = []
+    if s.get("grid"):
+        ge = s.get("grid_error")
+        lines.append(f"grid: {s['grid']}" + (f"; error from a companion on {ge['companion_rows']} rows"
+                                            if ge and ge["available"] else ""))
     if s["max_torque_Nm"] is not None:
         lines.append(
-            f"peak {s['max_torque_Nm']:.1f} N m at t = {s['t_at_max_s']:.1f} s (slope {s['slope_at_max_deg']:.1f} deg); "
-            f"theory peak {s['max_theory_torque_Nm']:.1f} N m; mean |sim - theory| "
-            f"{s['mean_abs_dev_from_theory_Nm']:.1f} N m")
+            f"1 s peak {_with_error(s, 'peak_1s_Nm')} at t = {s['t_at_peak_1s_s']:.1f} s (slope "
+            f"{s['slope_at_peak_1s_deg']:.1f} deg); mean {_with_error(s, 'mean_torque_Nm')}; raw peak "
+            f"{s['max_torque_Nm']:.1f} N m (grid-dependent); theory peak {s['max_theory_torque_Nm']:.1f} N m")
     if s.get("min_safety_factor") is not None:
         back = s["t_back_in_step_s"]
         lines.append(

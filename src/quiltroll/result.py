@@ -101,6 +101,13 @@ class Result:
         return atomic.write_text(Path(out_dir) / "summary.json", json.dumps(self.summary, indent=2) + "\n")
 
 
+PEAK_WINDOW_S = 1.0
+"""Window [s] of the moving mean whose largest value is the run's **1 s peak**, the figure that
+sizes a motor: a layer's step takes the roll 1-2 s to climb, and a gear motor rides through
+shorter spikes on its breakdown torque (issue 24; the raw peak's spikes of under 0.1 s move with
+the grid and bound nothing physical)."""
+
+
 def smoothed(ch: dict[str, np.ndarray], window_s: float) -> np.ndarray:
     """Centred moving mean of ``torque_Nm`` over ``window_s`` [s] (records evenly spaced)."""
     t, tq = ch["t_s"], ch["torque_Nm"]
@@ -116,10 +123,15 @@ def summarize(ch: dict[str, np.ndarray]) -> dict:
     if len(tq) == 0:
         return {"max_torque_Nm": None, "t_at_max_s": None, "slope_at_max_deg": None,
                 "mean_torque_Nm": None, "mean_abs_dev_from_theory_Nm": None, "max_abs_dev_from_theory_Nm": None,
-                "max_theory_torque_Nm": None}
+                "max_theory_torque_Nm": None, "peak_1s_Nm": None}
     i = int(np.argmax(tq))
     dev = tq - ch["theory_torque_Nm"]
+    one_s = smoothed(ch, PEAK_WINDOW_S)
+    j = int(np.argmax(one_s))
     return {
+        "peak_1s_Nm": float(one_s[j]),
+        "t_at_peak_1s_s": float(ch["t_s"][j]),
+        "slope_at_peak_1s_deg": float(ch["slope_deg"][j]),
         "max_torque_Nm": float(tq[i]),
         "t_at_max_s": float(ch["t_s"][i]),
         "slope_at_max_deg": float(ch["slope_deg"][i]),

@@ -98,10 +98,11 @@ class Quilt:
     ``P^-b`` under high pressure; ``rows`` fragments down the roof per
     column, or "auto": the fewest whose angle on the roll is at most ``row_angle_deg`` [deg];
     ``row_grading`` "uniform" (equal rows) or "roll" (each row spans the same angle of the roll
-    where it winds, :mod:`quiltroll.grading`); ``columns`` fragment columns across the width; ``grid`` "full" (``columns`` columns) or
+    where it winds, :mod:`quiltroll.grading`); ``columns`` fragment columns across the width; ``grid`` "full" (``columns`` columns),
     "reduced": one column carrying the full width (its mass, inertia and contact), which gives
     the full grid's torque curve when quilt and drive are symmetric across the width (allowed only
-    then; ``columns`` is ignored); ``stiffness_model`` see
+    then; ``columns`` is ignored), or "auto": reduced where the run is uniform across the width
+    (single layout, no left-right difference of the quilt), else full (:attr:`built_grid`); ``stiffness_model`` see
     :mod:`quiltroll.bushing`; ``bushing_damping_s`` beta in C = beta K [s];
     ``hinge_damping_Nms`` damping of the revolute joints [N m s/rad]; ``thickness_gradient`` and
     ``density_gradient`` [-]: a non-uniform quilt, each varying linearly across the width from
@@ -129,7 +130,7 @@ class Quilt:
     row_grading: str = _c("uniform", "roll")
     row_angle_deg: float = _f(0, 180, unit="deg")
     columns: int = _i(1, 500)
-    grid: str = _c("full", "reduced")
+    grid: str = _c("auto", "full", "reduced")
     stiffness_model: str = _c("rectangular", "circular", "paper")
     bushing_damping_s: float = _f(0, 1, lo_open=False)
     hinge_damping_Nms: float = _f(0, 100, lo_open=False)
@@ -165,9 +166,24 @@ class Quilt:
 
 
     @property
+    def left_right(self) -> list[tuple[str, float]]:
+        """The quilt's own left-right differences, ``(field, value)`` of each that is not 0."""
+        return [(f"quilt.{k}", getattr(self, k)) for k in
+                ("thickness_gradient", "density_gradient", "length_difference_m", "patch_load_kg_m2")
+                if getattr(self, k) != 0]
+
+    @property
+    def built_grid(self) -> str:
+        """The grid built: ``grid``, or for "auto" the one :func:`from_dict` chose ("reduced" where
+        the run is uniform across the width, else "full")."""
+        if self.grid != AUTO:
+            return self.grid
+        return getattr(self, "_auto_grid", "full" if self.left_right else "reduced")
+
+    @property
     def n_columns(self) -> int:
         """Columns actually built: ``columns``, or 1 for the reduced model."""
-        return 1 if self.grid == "reduced" else self.columns
+        return 1 if self.built_grid == "reduced" else self.columns
 
     @property
     def column_width_m(self) -> float:
@@ -476,6 +492,12 @@ def from_dict(data: dict, base_dir: str | Path = ".") -> Scenario:
             vals[f.name] = _check_value(where, f.metadata, data[sec][f.name])
         parts[sec] = cls(**vals)
     sc = Scenario(**parts, base_dir=str(base_dir))
+    if sc.quilt.grid == AUTO:
+        # the reduced model wherever the run is uniform across the width; the full grid for
+        # everything left-right. Kept on the frozen Quilt outside its fields, so that the scenario
+        # still reads (and dumps, and re-resolves after replace) "auto"
+        full = sc.quilt.left_right or sc.machine.layout == "double"
+        object.__setattr__(sc.quilt, "_auto_grid", "full" if full else "reduced")
     _check_consistency(sc)
     return sc
 
@@ -519,8 +541,7 @@ def _check_consistency(sc: Scenario) -> None:
                                 f"({prof.total_length_m:.3f} m), the shorter one exceed numerics.stop_margin_m; got "
                                 f"{q.length_difference_m}")
     if q.grid == "reduced":
-        asym = [(f"quilt.{k}", getattr(q, k))
-                for k in ("thickness_gradient", "density_gradient", "length_difference_m", "patch_load_kg_m2")]
+        asym = list(q.left_right)
         if sc.machine.layout == "double":
             asym.append(("drive.speed_mismatch", sc.drive.speed_mismatch))
         for where, value in asym:

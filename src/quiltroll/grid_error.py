@@ -1,0 +1,75 @@
+"""The discretisation error of a run's answer, from a companion run on a coarser grid.
+
+Every torque figure of the rigid-fragment model moves with the fragments' size (README, "Which
+discretisation to choose"). :func:`companion` is the run's scenario with half its rows (same
+grading, columns and time-step rule), and :func:`estimate` compares each figure of the two runs.
+The estimated error of the run's figure ``f_N`` is the change from the companion's,
+
+.. math:: e = |f_N - f_{N/2}|,
+
+which bounds the error ``|f_N - f_\\infty|`` wherever the figure converges monotonically at first
+order or faster: with ``f_N - f_\\infty ~ C h^p``, ``p >= 1``, the error is
+``|f_N - f_{N/2}| / (2^p - 1) <= e``. The convergence tables (README) show the mean and the 1 s
+peak converging at about second order on graded rows (the change falling 2.9-3.5x per doubling),
+so ``e`` is a conservative estimate there; the raw peak does not converge and its ``e`` bounds
+nothing. The companion runs in a worker process of its own, beside the run (``quiltroll run``,
+:mod:`quiltroll.cli`), and costs about a quarter of the run on graded rows.
+"""
+
+from __future__ import annotations
+
+from quiltroll.scenario import Scenario
+
+FIGURES = ("peak_1s_Nm", "mean_torque_Nm", "max_torque_Nm")
+"""The summary's torque figures [N m] whose grid error is estimated: the 1 s peak (which sizes a
+motor), the mean after the start, and the raw peak (grid-dependent)."""
+
+MIN_ROWS = 4
+"""Fewest rows a run must have for a companion of half as many."""
+
+
+def companion(sc: Scenario) -> Scenario | None:
+    """The scenario on the coarser grid: half the rows (rounded down), all else the same; None if
+    the run has fewer than :data:`MIN_ROWS` rows."""
+    if sc.n_rows < MIN_ROWS:
+        return None
+    return sc.replace(quilt={"rows": sc.n_rows // 2})
+
+
+def grid_name(sc: Scenario) -> str:
+    """The grid in words: ``70 rows graded to the roll, reduced (one column of full width)``."""
+    q = sc.quilt
+    rows = f"{sc.n_rows} {'rows graded to the roll' if q.row_grading == 'roll' else 'uniform rows'}"
+    if q.built_grid == "reduced":
+        return f"{rows}, reduced (one column of full width)"
+    return f"{rows} x {q.n_columns} columns"
+
+
+def estimate(fine: dict, coarse: dict, rows_fine: int, rows_coarse: int) -> dict:
+    """The grid error of the run's figures (summaries ``fine`` and ``coarse`` of the run and its
+    companion, on ``rows_fine`` and ``rows_coarse`` rows): both runs' figures, their difference
+    ``fine - coarse`` and the estimate ``|fine - coarse|`` [N m], per figure of :data:`FIGURES`
+    (None where either run lacks it)."""
+    out = {"available": True, "rows": rows_fine, "companion_rows": rows_coarse,
+           "fine": {}, "coarse": {}, "difference": {}, "estimate": {}}
+    for key in FIGURES:
+        a, b = fine.get(key), coarse.get(key)
+        out["fine"][key], out["coarse"][key] = a, b
+        diff = None if a is None or b is None else a - b
+        out["difference"][key] = diff
+        out["estimate"][key] = None if diff is None else abs(diff)
+    return out
+
+
+def unavailable(reason: str) -> dict:
+    """The grid error of a run that has none, and why."""
+    return {"available": False, "reason": reason}
+
+
+def run_companion(sc: Scenario, duration_s: float | None, stop_event) -> dict:
+    """Run the companion ``sc`` (in a pool worker) and return its summary; stops at its next
+    record once ``stop_event`` (a manager event) is set."""
+    from quiltroll import engine
+    from quiltroll.studies import POOL_POLL_S, _PolledStop
+
+    return engine.simulate(sc, duration_s=duration_s, should_stop=_PolledStop(stop_event, POOL_POLL_S)).summary
