@@ -12,7 +12,10 @@ from quiltroll.drive import RAMP_S
 
 
 def _roof_only(**quilt):
-    return presets.default().replace(quilt={"length_m": 2.0, **quilt}, greenhouse={"apron_m": 0.0})
+    # the paper's 35 uniform rows on the full grid, as these tests were written for (before issue 24
+    # the default); columns = 1 is the reduced model
+    return presets.default().replace(quilt={"length_m": 2.0, "rows": 35, "row_grading": "uniform", "grid": "full",
+                                            **quilt}, greenhouse={"apron_m": 0.0})
 
 
 @pytest.fixture(scope="module")
@@ -228,3 +231,26 @@ def test_roof_contacts_take_the_scenarios_time_constant():
     on_roof = (con.geom1 == roof) | (con.geom2 == roof)
     assert on_roof.sum() >= 5  # the laid quilt lies on it
     np.testing.assert_allclose(con.solref[on_roof], np.tile([0.006, 0.8], (int(on_roof.sum()), 1)))
+
+
+def test_record_interval_does_not_change_the_trajectory():
+    """``numerics.record_interval_s`` is an output setting: the sleepers wake on a cadence of their
+    own (quiltroll.sleeping.CHECK_PERIOD_S), so records every 10 and every 20 ms see the same run.
+    Until issue 24 the probe woke them at each record: the 2 m quilt's first 4 s on the reduced
+    grid of 20 rows, with a fragment woken on the way (measured: 16 asleep at the start, 15 at
+    the end), differed from the first wake on (theory_torque_Nm in 44 of 200 records). Every
+    instantaneous channel is equal bit for bit at the common times; the torque, an average over
+    the record interval, is the mean of the two 10 ms averages (to round-off)."""
+    sc = _roof_only(grid="reduced", rows=20, row_grading="uniform")
+    fine = engine.simulate(sc.replace(numerics={"record_interval_s": 0.01}), duration_s=4.0)
+    coarse = engine.simulate(sc.replace(numerics={"record_interval_s": 0.02}), duration_s=4.0)
+    sleep = fine.summary["sleep"]
+    assert sleep["asleep_at_start"] > sleep["asleep_at_end"] > 0  # a wake happened
+    n = len(coarse.channels["t_s"])
+    assert n == 200 and len(fine.channels["t_s"]) == 2 * n
+    for name, values in coarse.channels.items():
+        if name != "torque_Nm":
+            np.testing.assert_array_equal(values, fine.channels[name][1::2], err_msg=name)
+    tq = fine.channels["torque_Nm"].reshape(-1, 2).mean(axis=1)
+    np.testing.assert_allclose(coarse.channels["torque_Nm"], tq, rtol=1e-12, atol=1e-12 * np.abs(tq).max())
+    assert coarse.summary["sleep"] == sleep  # the sleepers' creep too

@@ -22,8 +22,8 @@ deep (2.6 mm awake). With the damping lock, over the first 40 s: peak +0.5 %, me
 
 Fragments go to sleep once, at the start (1 mm above the roof, where the quilt is laid), and
 wake, for good, as soon as the roll comes within ``ahead_m`` (the roll's own radius is well
-inside it), with their bits, weight and joint damping restored. A release never puts a fragment
-back to sleep.
+inside it), with their bits, weight and joint damping restored; the stepper checks every
+:data:`CHECK_PERIOD_S`. A release never puts a fragment back to sleep.
 """
 
 from __future__ import annotations
@@ -38,6 +38,17 @@ from quiltroll import theory
 LOCK_DAMPING_NMS_RAD = 1.0e9
 """Damping [N m s/rad] of a sleeping fragment's dofs: under the ~0.01-10 N m that the quilt's
 tension puts on the sleeping joints it creeps at most 1e-8 rad/s (measured: 1 um over 4 s)."""
+
+CHECK_PERIOD_S = 0.01
+"""Simulated time [s] between two checks of the sleepers (waking those the roll has come near):
+the stepper's own cadence, a whole number of steps (at least one), independent of
+``numerics.record_interval_s`` (until issue 24 the probe woke them at each record, so an output
+setting changed the trajectory; the templates' 0.5 s records woke them every 0.5 s). 10 ms is the
+default record interval, the cadence the roll-up's sleeping was measured with, so a default run
+is unchanged bit for bit. Safe: the roll reaches its radius ``r`` up the roof from its contact,
+and ``ahead_m`` (``"auto"``) is at least ``2 r + 2`` rows, a margin of more than ``r``; between two
+checks the contact moves ``omega r CHECK_PERIOD_S``, 0.3 % of ``r`` at 16.8 deg/s (0.0029 rad),
+6 % at the largest allowed speed, 360 deg/s."""
 
 WAKE_ROWS = 2
 """Fragment lengths added to twice the roll's final radius for ``sleep_ahead_m = "auto"``."""

@@ -3,7 +3,7 @@
 :class:`RollProbe` records the channels of :data:`quiltroll.result.CHANNEL_UNITS` (both layouts),
 :class:`DoubleProbe` adds :data:`quiltroll.result.DOUBLE_CHANNEL_UNITS` (the double layout's two
 ends, motors, deviation and shaft stress). A probe reads the stepper's state and appends to its
-rows; it changes nothing but the sleepers (it wakes those the roll has come near).
+rows; it changes nothing (the stepper wakes the sleepers, on a cadence of its own).
 """
 
 from __future__ import annotations
@@ -39,8 +39,6 @@ class RollProbe:
         ncon = d.ncon
         pen = float(-d.contact.dist[:ncon].min()) if ncon else 0.0
         ends = {k: st.end_position(k) for k in b.ends}
-        # wake the sleepers the roll has come near (its end farthest up the roof)
-        st.wake_near(min(e[1] for e in ends.values()))
         if len(ends) == 1:  # single layout: the one "end" is the centre
             center, u_c, slope, axis_to_roof = ends["mid"]
         else:

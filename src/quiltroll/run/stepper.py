@@ -3,7 +3,9 @@
 Each step: the drive command (position servo of the single layout, speed commands with the
 synchronisation correction of the double layout), ``mj_step1`` (positions, velocities), the felt
 contacts' spring rates and the lateral bushing wrenches in numpy written to ``xfrc_applied``,
-``mj_step2`` (forces, constraint solve, integration). It accumulates the drive torque over the
+``mj_step2`` (forces, constraint solve, integration), and every
+:data:`quiltroll.sleeping.CHECK_PERIOD_S` the sleepers' check (waking those the roll has come
+near), on a cadence of its own, not the record's. It accumulates the drive torque over the
 record interval, the drive's work and, with an energy ledger, the energy booked per step.
 """
 
@@ -21,7 +23,7 @@ from quiltroll.machine import SyncController
 from quiltroll.model import Built
 from quiltroll.run.ledger import EnergyLedger
 from quiltroll.scenario import Scenario
-from quiltroll.sleeping import LaidQuilt, sleep_ahead_m
+from quiltroll.sleeping import CHECK_PERIOD_S, LaidQuilt, sleep_ahead_m
 
 
 class Stepper:
@@ -67,6 +69,7 @@ class Stepper:
             self.laid.start(min(self.end_position(k)[1] for k in b.ends))
             self.d.xfrc_applied[:] = self.laid.support
         self.ahead_m = ahead_m
+        self.n_check = max(1, int(round(CHECK_PERIOD_S / self.dt)))
         self.steps = 0
         self.torque_acc = np.zeros(len(self.sides))
         self.n_acc = 0
@@ -113,6 +116,8 @@ class Stepper:
         if self.ledger is not None:
             # live dof damping: the sleeping fragments' lock damping included
             self._jv = self.ledger.book_step(m, d, m.dof_damping, self.bush.power_W, dt, self._jv)
+        if self.laid is not None and self.steps % self.n_check == 0:
+            self.wake_near(min(self.end_position(k)[1] for k in self.b.ends))
 
     def take_torque(self) -> np.ndarray:
         """Each side's drive torque [N m] averaged since the last call."""
