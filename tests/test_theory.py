@@ -75,3 +75,32 @@ def test_added_load_is_the_same_torque_as_a_denser_quilt(default_scenario):
     np.testing.assert_allclose(a["t_s"], b["t_s"], rtol=1e-12)
     dry = theory.theory_curve(default_scenario)["theory_torque_Nm"]
     assert (a["theory_torque_Nm"][1:] > dry[1:]).all()
+
+
+def test_bending_torque_on_a_thin_shaft_by_hand():
+    """Winding the default felt (D = 0.02 N m per metre of width, 3 m wide) onto the bare 48 mm
+    shaft of examples/thin_shaft_points.toml: D L / (2 r0) = 0.02 x 3 / (2 x 0.024) = 1.25 N m; at
+    a roll radius of 0.06 m (S = pi (0.06^2 - 0.024^2) / 0.015 = 0.6334 m), 0.5 N m."""
+    kw = dict(width_m=3.0, bending_rigidity_Nm=0.02, shaft_radius_m=0.024, thickness_m=0.015)
+    assert theory.bending_torque_Nm(0.0, **kw) == pytest.approx(1.25, rel=1e-12)
+    assert theory.bending_torque_Nm(math.pi * (0.06**2 - 0.024**2) / 0.015, **kw) == pytest.approx(0.5, rel=1e-12)
+
+
+def test_bending_torque_is_the_rate_of_the_stored_bending_energy():
+    """A second method: the bending energy stored in the wound spiral, E(theta) = integral over the
+    wound length of L D / (2 r(s)^2) ds, differentiated numerically in the shaft's angle (Eq. 10
+    gives the length wound by theta), is the drive torque the bending costs."""
+    from scipy.integrate import quad
+
+    r0, h, width, d = 0.033, 0.015, 3.0, 0.02
+
+    def energy(theta):
+        s_wound = theory.rolled_length_m(theta, r0, h)
+        return quad(lambda s: width * d / (2 * (r0**2 + s * h / math.pi)), 0.0, s_wound, epsabs=1e-13)[0]
+
+    for theta in (1.0, 10.0, 40.0):
+        dth = 1e-4
+        rate = (energy(theta + dth) - energy(theta - dth)) / (2 * dth)
+        s = theory.rolled_length_m(theta, r0, h)
+        got = theory.bending_torque_Nm(s, width_m=width, bending_rigidity_Nm=d, shaft_radius_m=r0, thickness_m=h)
+        assert got == pytest.approx(rate, rel=1e-6), theta

@@ -138,7 +138,7 @@ class Run:
         if self.n_state and last >= 0 and state_rows[-1] != last and rows["t_s"][last] == d.time:
             states.append(d.qpos.copy())  # always keep the final state
             state_rows.append(last)
-        channels = {k: np.asarray(v, dtype=float) for k, v in rows.items()}
+        channels = theory.with_bending({k: np.asarray(v, dtype=float) for k, v in rows.items()}, sc)
         summary = roll_summary(channels, sc.numerics.record_interval_s)
         summary.update(self._run_figures(channels))
         if sc.drive.direction == "release":

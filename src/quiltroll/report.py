@@ -95,6 +95,8 @@ def run_summary_rows(s: dict) -> list[dict]:
              "value": f"{_num(s['max_torque_Nm'], 1, 'N m')} at t = {_num(s['t_at_max_s'], 1, 's')}, roof slope "
                       f"{_num(s['slope_at_max_deg'], 1, 'deg')}"},
             {"quantity": "theory peak (Eq. 13)", "value": _num(s["max_theory_torque_Nm"], 1, "N m")},
+            {"quantity": "mean / theory on the same records: Eq. 13, Eq. 13 plus bending",
+             "value": f"{_num(s.get('mean_ratio_to_theory'), 3)}, {_num(s.get('mean_ratio_to_theory_bending'), 3)}"},
             {"quantity": "mean / max abs(simulation - theory)",
              "value": f"{_num(s['mean_abs_dev_from_theory_Nm'], 1)} / {_num(s['max_abs_dev_from_theory_Nm'], 1, 'N m')}"},
         ]
@@ -154,7 +156,9 @@ def run_lines(s: dict) -> list[str]:
         lines.append(
             f"1 s peak {_with_error(s, 'peak_1s_Nm')} at t = {s['t_at_peak_1s_s']:.1f} s (slope "
             f"{s['slope_at_peak_1s_deg']:.1f} deg); mean {_with_error(s, 'mean_torque_Nm')}; raw peak "
-            f"{s['max_torque_Nm']:.1f} N m (grid-dependent); theory peak {s['max_theory_torque_Nm']:.1f} N m")
+            f"{s['max_torque_Nm']:.1f} N m (grid-dependent); theory peak {s['max_theory_torque_Nm']:.1f} N m; mean / "
+            f"theory {s['mean_ratio_to_theory']:.2f} (Eq. 13), {s.get('mean_ratio_to_theory_bending', float('nan')):.2f} "
+            f"(Eq. 13 plus bending)")
     if s.get("min_safety_factor") is not None:
         back = s["t_back_in_step_s"]
         lines.append(

@@ -40,6 +40,11 @@ roll and roof (a real roll grows in steps of one thickness per turn; Eq. 12's sp
 the mean of this step curve); ``theory_radius_m`` Eq. 12 for the simulated rolled length; ``phase`` 0 while rolling up, 1 after
 the drive reversed (release)."""
 
+DERIVED_CHANNEL_UNITS = {"theory_bending_torque_Nm": "N m"}
+"""Channels computed from the records after the run (:func:`quiltroll.theory.with_bending`):
+``theory_bending_torque_Nm`` is ``theory_torque_Nm`` plus the torque that bends the quilt onto
+the roll, ``D L / (2 r)`` (not in the paper)."""
+
 DOUBLE_CHANNEL_UNITS: dict[str, str] = {
     "torque_left_Nm": "N m", "torque_right_Nm": "N m",
     "current_left_A": "A", "current_right_A": "A",
@@ -141,4 +146,8 @@ def summarize(ch: dict[str, np.ndarray]) -> dict:
         "mean_abs_dev_from_theory_Nm": float(np.abs(dev).mean()),
         "max_abs_dev_from_theory_Nm": float(np.abs(dev).max()),
         "mean_ratio_to_theory": float(tq.mean() / ch["theory_torque_Nm"].mean()),
+        # like with like: Eq. 13 plus the quilt's bending, on the same records
+        **({"mean_theory_bending_torque_Nm": float(ch["theory_bending_torque_Nm"].mean()),
+            "mean_ratio_to_theory_bending": float(tq.mean() / ch["theory_bending_torque_Nm"].mean())}
+           if "theory_bending_torque_Nm" in ch else {}),
     }

@@ -64,6 +64,37 @@ def drive_torque_Nm(rolled_m, slope_rad, *, width_m: float, areal_density_kg_m2:
     return r * (g * (k * np.cos(a) + np.sin(a)) + towed_mass_kg * G_M_S2 * np.sin(a))
 
 
+def bending_torque_Nm(rolled_m, *, width_m: float, bending_rigidity_Nm: float, shaft_radius_m: float,
+                      thickness_m: float):
+    """Torque [N m] that bends the quilt onto the roll (not in the paper; docs/paper.md, item 13).
+
+    .. math:: M_b = \frac{D\,L}{2 r}, \qquad r = \sqrt{r_0^2 + S\delta/\pi}
+
+    A quilt of bending rigidity ``D`` per unit width [N m] (``quilt.bending_rigidity_Nm``) and
+    width ``L`` [m], bent from flat onto radius ``r``, stores ``L D / (2 r^2)`` per metre; the roll
+    takes it in at ``dS = r dtheta``, so the drive pays ``L D / (2 r)`` [N m] as it winds. ``r`` is
+    Eq. 12's, as in Eq. 13. (The roof's own curvature, 1/r of a 2-3 m arc against 1/r of a 3-10 cm
+    roll, leaves the quilt bent less than 1 % of this before it winds, and is neglected.)"""
+    r = spiral_radius_m(rolled_m, shaft_radius_m, thickness_m)
+    return width_m * bending_rigidity_Nm / (2.0 * r)
+
+
+def bending_parameters(sc) -> dict:
+    """Keyword arguments of :func:`bending_torque_Nm` taken from a scenario."""
+    q = sc.quilt
+    return dict(width_m=q.width_m, bending_rigidity_Nm=q.bending_rigidity_Nm, shaft_radius_m=sc.shaft.radius_m,
+                thickness_m=q.thickness_m)
+
+
+def with_bending(channels: dict[str, np.ndarray], sc) -> dict[str, np.ndarray]:
+    """The channels of a run plus ``theory_bending_torque_Nm``: Eq. 13 on the simulated state
+    (``theory_torque_Nm``) plus :func:`bending_torque_Nm` at the rolled length."""
+    if "theory_torque_Nm" not in channels:
+        return channels
+    bend = bending_torque_Nm(np.maximum(channels["rolled_length_m"], 0.0), **bending_parameters(sc))
+    return channels | {"theory_bending_torque_Nm": channels["theory_torque_Nm"] + bend}
+
+
 def scenario_parameters(sc) -> dict:
     """Keyword arguments of :func:`drive_torque_Nm` taken from a scenario, without ``k``.
 
@@ -90,7 +121,8 @@ def theory_curve(sc, n: int = 400) -> dict[str, np.ndarray]:
     the slope is that of the roof there (0 on the apron). Time follows from the spiral angle,
     Eq. 11, at the drive speed (plus half the speed ramp of the engine).
     Returns channels ``t_s, rolled_length_m, roll_radius_m, spiral_angle_deg, slope_deg,
-    theory_torque_Nm``.
+    theory_torque_Nm`` (Eq. 13) and ``theory_bending_torque_Nm`` (Eq. 13 plus the bending,
+    :func:`bending_torque_Nm`).
     """
     from quiltroll.drive import RAMP_S
     from quiltroll.geometry import build_profile
@@ -102,5 +134,7 @@ def theory_curve(sc, n: int = 400) -> dict[str, np.ndarray]:
     angle = spiral_angle_rad(s, sh.radius_m, q.thickness_m)
     t = angle / np.radians(sc.drive.speed_deg_s) + 0.5 * RAMP_S
     torque = drive_torque_Nm(s, slope, k=sc.theory.rolling_resistance_k, **scenario_parameters(sc))
+    bend = bending_torque_Nm(s, **bending_parameters(sc))
     return {"t_s": t, "rolled_length_m": s, "roll_radius_m": spiral_radius_m(s, sh.radius_m, q.thickness_m),
-            "spiral_angle_deg": np.degrees(angle), "slope_deg": np.degrees(slope), "theory_torque_Nm": torque}
+            "spiral_angle_deg": np.degrees(angle), "slope_deg": np.degrees(slope), "theory_torque_Nm": torque,
+            "theory_bending_torque_Nm": torque + bend}
