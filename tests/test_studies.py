@@ -203,6 +203,26 @@ def test_convergence_study_compares_gradings(tmp_path):
     assert (tmp_path / "convergence.png").exists()
 
 
+def test_convergence_compares_cases_by_the_step_asked_for_not_the_step_used(tmp_path):
+    """With bushings (columns > 1) the automatic step differs per row count in its last digits; the
+    cases asked for the same step ("auto") are still one series: the finer case's change is the
+    ratio of the two runs' own summaries, not NaN, and the report quotes the last refinement."""
+    base = presets.default().replace(quilt={"columns": 8, "grid": "full", "row_grading": "uniform"})
+    st = studies.convergence(tmp_path, base, rows=(10, 15), timesteps=("auto",), gradings=("uniform",),
+                             jobs=1, duration_s=1.0)
+    s_c = st.results["uniform_rows010_dtauto"].summary
+    s_f = st.results["uniform_rows015_dtauto"].summary
+    assert s_c["dt_s"] != s_f["dt_s"]  # the case in point: one step asked for, two used
+    t = st.table.set_index("case")
+    fine = t.loc["uniform_rows015_dtauto"]
+    assert fine["mean_Nm_change"] == pytest.approx(s_f["mean_torque_Nm"] / s_c["mean_torque_Nm"] - 1, rel=1e-12)
+    assert fine["peak_Nm_change"] == pytest.approx(s_f["max_torque_Nm"] / s_c["max_torque_Nm"] - 1, rel=1e-12)
+    assert np.isfinite(fine["peak_1s_Nm_change"]) and np.isnan(t.loc["uniform_rows010_dtauto", "mean_Nm_change"])
+    assert "uniform rows: the last refinement changed peak, 1 s peak and mean by at most" in st.report_path.read_text()
+    assert list(t["timestep_s"]) == ["auto", "auto"] and list(t["rows"]) == [10, 15]
+    assert fine["dt_ms"] == s_f["dt_s"] * 1e3  # the step used stays in the table
+
+
 def test_a_failed_snapshot_is_reported_not_swallowed(tmp_path, monkeypatch):
     # regression: _save_case caught every exception of the renderer and passed silently
     from quiltroll import engine, render

@@ -460,14 +460,18 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
     cases it has.
 
     ``*_change`` columns compare each case with the next coarser one of the same grading and time
-    step (refined once: ``rows`` from one entry to the next); ``*_vs_finest`` with the finest.
+    step (refined once: ``rows`` from one entry to the next); ``*_vs_finest`` with the finest. The
+    time step is the one asked for (``timestep_s``: "auto" or seconds, as ``--dt``), not the one a
+    run used (``dt_ms``): the automatic step moves with the rows where there are bushings.
     """
     wall0 = time.perf_counter()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    scenarios = {f"{g}_rows{r:03d}_dt{'auto' if dt == 'auto' else f'{float(dt) * 1e3:g}ms'}":
-                 base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
-                 for g in gradings for r in rows for dt in timesteps}
+    asked = {dt: "auto" if dt == "auto" else f"{float(dt):g}" for dt in timesteps}  # as --dt gives it
+    cases = {f"{g}_rows{r:03d}_dt{'auto' if dt == 'auto' else f'{float(dt) * 1e3:g}ms'}": (g, r, dt)
+             for g in gradings for r in rows for dt in timesteps}
+    scenarios = {name: base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
+                 for name, (g, r, dt) in cases.items()}
     results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
                        on_done=on_done, progress=progress, pool=pool)
     stopped, not_run = cut_short(scenarios, results)
@@ -476,13 +480,17 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
         _save_case(out, name, scenarios[name], res)
         lengths = scenarios[name].row_lengths_m
         table_rows.append({"grading": scenarios[name].quilt.row_grading, "rows": len(lengths),
-                           "dt_ms": res.summary["dt_s"] * 1e3, "fragment_min_cm": lengths.min() * 100,
-                           "fragment_max_cm": lengths.max() * 100, **case_row(name, res)})
+                           "timestep_s": asked[cases[name][2]], "dt_ms": res.summary["dt_s"] * 1e3,
+                           "fragment_min_cm": lengths.min() * 100, "fragment_max_cm": lengths.max() * 100,
+                           **case_row(name, res)})
     # no rows when stopped before any case started (its cases waiting in a shared pool)
-    table = pd.DataFrame(table_rows, columns=None if table_rows else ["grading", "rows", "dt_ms", "case", "stop"])
-    table = table.sort_values(["grading", "dt_ms", "rows"], ascending=[False, False, True])
+    table = pd.DataFrame(table_rows, columns=None if table_rows else ["grading", "rows", "timestep_s", "dt_ms",
+                                                                      "case", "stop"])
+    order = {a: i for i, a in enumerate(asked.values())}  # the steps in the order asked
+    table = table.sort_values(["grading", "timestep_s", "rows"], ascending=[False, True, True],
+                              key=lambda c: c.map(order) if c.name == "timestep_s" else c)
     measures = ("peak_Nm", "peak_1s_Nm", "smoothed_peak_Nm", "mean_Nm")
-    for _, grp in table.groupby(["grading", "dt_ms"]):
+    for _, grp in table.groupby(["grading", "timestep_s"]):
         finest = grp.iloc[-1]
         for col in measures:
             table.loc[grp.index, f"{col}_vs_finest"] = grp[col] / finest[col] - 1.0
@@ -494,7 +502,8 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
                                     title="Drive torque by discretisation (smoothed over 2 s)"), out / "curves.png")
     wall = time.perf_counter() - wall0
     cols = [("case", "case", ""), ("rows", "rows", "d"), ("fragment_min_cm", "fragment min [cm]", ".2f"),
-            ("fragment_max_cm", "max [cm]", ".2f"), ("dt_ms", "dt [ms]", ".2f"), ("peak_Nm", "peak [N m]", ".2f"),
+            ("fragment_max_cm", "max [cm]", ".2f"), ("timestep_s", "dt asked [s]", ""),
+            ("dt_ms", "dt used [ms]", ".3f"), ("peak_Nm", "peak [N m]", ".2f"),
             ("peak_Nm_change", "change", "+.1%"), ("peak_1s_Nm", "1 s peak", ".2f"),
             ("peak_1s_Nm_change", "change", "+.1%"), ("mean_Nm", "mean [N m]", ".3f"),
             ("mean_Nm_change", "change", "+.1%"), ("mean_ratio", "mean sim/theory", ".3f"),
