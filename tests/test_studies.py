@@ -223,6 +223,18 @@ def test_convergence_compares_cases_by_the_step_asked_for_not_the_step_used(tmp_
     assert fine["dt_ms"] == s_f["dt_s"] * 1e3  # the step used stays in the table
 
 
+def test_table2_report_states_the_scenarios_drive_speed(tmp_path):
+    # regression: the report said "At 16.8 deg/s ..." whatever the drive's speed. At 24 deg/s the
+    # shaft turns 24 x 15 / 360 = 1.0 revolution in the paper's 15 s (hand), winding about
+    # 0.033 m x 6.2 rad + 0.015 m x 6.2^2 / (4 pi) = 0.25 m of the 0.41 m lying on the apron: the
+    # roll is on flat ground (slope 0)
+    base = _tiny().replace(drive={"speed_deg_s": 24.0})
+    text = studies.table2(tmp_path, base, should_stop=lambda: True).report_path.read_text()
+    assert "At 24 deg/s the shaft has turned 1.0 revolutions after 15 s" in text
+    assert "16.8 deg/s" not in text
+    assert "on a slope of 0 deg" in text
+
+
 def test_a_failed_snapshot_is_reported_not_swallowed(tmp_path, monkeypatch):
     # regression: _save_case caught every exception of the renderer and passed silently
     from quiltroll import engine, render

@@ -422,12 +422,20 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall, s
     slopes = [r["slope_smoothed_peak_deg"] for r in rows] or [float("nan")]
     times = [r["t_smoothed_peak_s"] for r in rows] or [float("nan")]
     lo, hi = PAPER_PEAK_SLOPE_DEG
+    # where the quasi-static roll of the first case is at the paper's time, at this scenario's speed
+    first = next(iter(scenarios))
+    speed = scenarios[first].drive.speed_deg_s
+    curve = theory.theory_curve(scenarios[first])
+    rolled, slope = (float(np.interp(PAPER_PEAK_T_S, curve["t_s"], curve[k])) for k in ("rolled_length_m", "slope_deg"))
+    there = (f"not {lo:.0f}-{hi:.0f} deg: a peak at {PAPER_PEAK_T_S:.0f} s cannot lie at the paper's slope here"
+             if not lo <= slope <= hi else f"within the paper's {lo:.0f}-{hi:.0f} deg")
     where = (f"The paper puts the maximum load 'on the top of the greenhouse', at {PAPER_PEAK_T_S:.0f} s and a "
              f"slope of {lo:.0f}-{hi:.0f} deg. Here the smoothed peak lies at slopes "
              f"{min(slopes):.1f}-{max(slopes):.1f} deg and times {min(times):.1f}-{max(times):.1f} s. "
-             "At 16.8 deg/s the shaft has turned 0.7 revolutions after 15 s, so the roll is still at the foot of "
-             "the roof (or on the apron): a peak at 15 s cannot lie at 25-30 deg, high on the roof; the paper's "
-             "time axis and its drive speed are inconsistent (docs/paper.md, item 7). Where the slope at the peak "
+             f"At {speed:g} deg/s the shaft has turned {speed * PAPER_PEAK_T_S / 360.0:.1f} revolutions after "
+             f"{PAPER_PEAK_T_S:.0f} s: by Eq. 11 the roll of {first} has wound {rolled:.2f} m and lies on a slope of "
+             f"{slope:.0f} deg (0: the apron), {there}. At the paper's own drive speed its time axis and "
+             "speed are inconsistent (docs/paper.md, item 7). Where the slope at the peak "
              "differs from 25-30 deg, the reason is the balance in Eq. 13 of a growing roll weight and radius "
              "against a falling slope on our assumed arc roof, and the polygon bumps of the coarse grid.")
     differs = ("Where our result differs from the paper's: the simulated load lies above the quasi-static theory "
