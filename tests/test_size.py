@@ -44,7 +44,12 @@ def test_layouts_and_motors_by_hand(sized):
     w = math.radians(16.8)
     for cond, g in t.groupby("condition"):
         g = g.set_index("layout")
-        peak = g.loc["one_end", "peak_1s_Nm"]
+        # the design torque: the 1 s peak plus its change from the companion on half the 20 rows
+        assert (g["rows"] == 20).all() and (g["companion_rows"] == 10).all()
+        one = g.loc["one_end"]
+        assert one["grid_error_1s_Nm"] == pytest.approx(abs(one["peak_1s_Nm"] - one["companion_peak_1s_Nm"]))
+        peak = one["design_Nm"]
+        assert peak == pytest.approx(one["peak_1s_Nm"] + one["grid_error_1s_Nm"]) and peak > one["peak_1s_Nm"]
         # one motor carries the whole torque; two ends share it
         assert g.loc["one_end", "motor_torque_Nm"] == g.loc["middle", "motor_torque_Nm"] == pytest.approx(peak)
         assert g.loc["two_ends", "motor_torque_Nm"] == pytest.approx(peak / 2)
@@ -127,12 +132,12 @@ def test_edge_lag_is_the_twist_on_the_roll_radius_by_hand():
     from quiltroll import scenario, sizing_study
 
     sc = scenario.load("liaoshen_60x8")
-    cond = {"condition": "snow", "peak_1s_Nm": 4470.0, "peak_radius_m": 0.10, "holding_Nm": None,
-            "static_holding_Nm": 2650.0}
+    cond = sizing_study.with_grid_error({"condition": "snow", "peak_1s_Nm": 4470.0, "peak_radius_m": 0.10,
+                                         "holding_Nm": None, "static_holding_Nm": 2650.0}, None, 166, None)
     lag = {r["layout"]: r["edge_lag_mm"] for r in sizing_study.layout_rows(sc, cond, 1.5)}
     assert lag["one_end"] == pytest.approx(143.8, rel=2e-3)
     assert lag["middle"] == pytest.approx(35.9, rel=2e-3) and lag["two_ends"] == pytest.approx(35.9, rel=2e-3)
-    none = sizing_study.layout_rows(sc, dict(cond, peak_1s_Nm=None, peak_radius_m=None), 1.5)
+    none = sizing_study.layout_rows(sc, dict(cond, peak_1s_Nm=None, design_Nm=None, peak_radius_m=None), 1.5)
     assert all("edge_lag_mm" not in r for r in none)
 
 
@@ -148,6 +153,8 @@ def test_answer_names_a_standard_tube_when_the_shaft_is_too_weak():
     cond = {"condition": "snow", "areal_density_kg_m2": 7.4, "peak_Nm": 4600.0, "peak_1s_Nm": 4470.0,
             "peak_power_W": 1310.0, "theory_peak_Nm": 3016.0, "k_fitted": 0.12, "holding_Nm": 3340.0,
             "static_holding_Nm": 2650.0, "released": True, "stop": "released"}
+    cond = sizing_study.with_grid_error(cond, None, 166, None)  # no companion: designed on the 1 s peak
+    assert cond["design_Nm"] == 4470.0 and cond["grid_error_1s_Nm"] is None
     rows = sizing_study.layout_rows(sc, cond, 1.5)
     text = sizing_study.answer(sc, rows)
     assert text.startswith("For this greenhouse: 1 x 4 kW motor (one motor in the middle)")
@@ -176,3 +183,27 @@ def test_sizing_docstrings_hold_no_control_characters():
     bad = [(d[:60], sorted(set(re.findall(r"[\x00-\x09\x0b-\x1f\x7f]", d)))) for d in docs
            if re.search(r"[\x00-\x09\x0b-\x1f\x7f]", d)]
     assert bad == []
+
+
+def test_sizing_designs_on_the_1s_peak_plus_its_grid_error():
+    """The same 60 m snow case with a companion on half the rows whose 1 s peak is 4000 N m: the
+    grid error is 470 N m and the design torque 4940 N m. By hand: one motor must cover 1.5 x 4940
+    = 7410 N m at 16.8 deg/s = 0.29322 rad/s through 50 %: 4.35 kW, beyond the 4 kW motor's
+    0.5 x 4000 / 0.29322 = 6821 N m, so 5.5 kW; two ends each 3705 N m, under the 2.2 kW motor's
+    3751 N m: 2 x 2.2 = 4.4 kW installed, the least. Each half of the shaft then carries 2470 N m,
+    needing J / r >= 2470 / 67.84 MPa = 3.64e-5 m^3: DN80 88.9 x 4.0 (4.34e-5) still."""
+    from quiltroll import scenario, sizing_study
+
+    sc = scenario.load("liaoshen_60x8")
+    cond = {"condition": "snow", "areal_density_kg_m2": 7.4, "peak_Nm": 4600.0, "peak_1s_Nm": 4470.0,
+            "peak_power_W": 1310.0, "theory_peak_Nm": 3016.0, "k_fitted": 0.12, "holding_Nm": 3340.0,
+            "static_holding_Nm": 2650.0, "released": True, "stop": "released"}
+    row = sizing_study.with_grid_error(cond, {"peak_1s_Nm": 4000.0}, 166, 83)
+    assert (row["grid_error_1s_Nm"], row["design_Nm"]) == (470.0, 4940.0)
+    assert (row["rows"], row["companion_rows"]) == (166, 83)
+    rows = sizing_study.layout_rows(sc, row, 1.5)
+    by = {r["layout"]: r for r in rows}
+    assert by["one_end"]["motor_kW"] == 5.5 and by["two_ends"]["motor_kW"] == 2.2
+    text = sizing_study.answer(sc, rows)
+    assert text.startswith("For this greenhouse: 2 x 2.2 kW motors (two-end drive)")
+    assert "shaft 88.9 x 4.0 mm" in text

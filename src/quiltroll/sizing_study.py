@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from quiltroll import atomic, conditions, plots, report, sizing, studies, theory, validation
+from quiltroll import atomic, conditions, grid_error, plots, report, sizing, studies, theory, validation
 from quiltroll.machine import TubeSection
 from quiltroll.result import Result
 from quiltroll.scenario import Scenario
@@ -66,6 +66,17 @@ def condition_row(sc: Scenario, cond: conditions.Condition, res: Result) -> dict
     }
 
 
+def with_grid_error(row: dict, coarse_row: dict | None, rows: int, coarse_rows: int | None) -> dict:
+    """A condition's row with the grid error of its 1 s peak (:mod:`quiltroll.grid_error`): the
+    companion's 1 s peak on ``coarse_rows`` rows (``coarse_row``, None where it has none), the
+    estimate ``grid_error_1s_Nm`` and the design torque ``design_Nm``, the 1 s peak plus that
+    error, which the motor, the shaft and the tube are sized on."""
+    peak, coarse = row["peak_1s_Nm"], (coarse_row or {}).get("peak_1s_Nm")
+    err = abs(peak - coarse) if peak is not None and coarse is not None else None
+    return dict(row, rows=rows, companion_rows=coarse_rows, companion_peak_1s_Nm=coarse, grid_error_1s_Nm=err,
+                design_Nm=None if peak is None else peak + (err or 0.0))
+
+
 def layout_rows(sc: Scenario, cond_row: dict, service_factor: float,
                 layouts: tuple[str, ...] = sizing.LAYOUTS) -> list[dict]:
     """One row per drive layout of ``layouts`` for a condition: the motor each one needs, the
@@ -75,7 +86,7 @@ def layout_rows(sc: Scenario, cond_row: dict, service_factor: float,
     section = TubeSection(sh.diameter_m, sh.inner_diameter_m)
     rows = []
     for layout in layouts:
-        torque = cond_row["peak_1s_Nm"]
+        torque = cond_row["design_Nm"]
         row = dict(cond_row, layout=layout)
         if torque is None:
             rows.append(row)
@@ -124,7 +135,7 @@ def answer(sc: Scenario, rows: list[dict]) -> str:
             continue
         tube = None
         if min(r["shaft_safety_factor"] for r in mine) < sh.min_safety_factor:
-            tube = sizing.select_tube(lay, max(r["peak_1s_Nm"] for r in mine), sc.greenhouse.length_m,
+            tube = sizing.select_tube(lay, max(r["design_Nm"] for r in mine), sc.greenhouse.length_m,
                                       sh.shear_modulus_Pa, sh.yield_strength_Pa, sh.min_safety_factor)
             if tube is None:
                 continue
@@ -168,6 +179,10 @@ def _unfinished(rows: list[dict]) -> str:
             + "; ".join(f"{name}: {report.stop_words(why)}" for name, why in cut.items()) + ".")
 
 
+COMPANION = "~half_rows"
+"""Suffix of a condition's companion case (half its rows) in the sizing's results."""
+
+
 def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition], jobs: int = 1,
          duration_s: float | None = None, scheduler: str | None = None, should_stop=None, on_done=None,
          progress=None, pool=None, service_factor: float = sizing.SERVICE_FACTOR, layouts: tuple[str, ...] = sizing.LAYOUTS) -> SizingResult:
@@ -178,18 +193,25 @@ def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition],
     ``on_done``, ``progress``)."""
     out = atomic.begin(out_dir)
     scs = {c.name: conditions.apply(base, c).replace(drive={"direction": "release"}) for c in conds}
-    results = studies.run_many(scs, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
-                               on_done=on_done, progress=progress, pool=pool)
-    stopped, not_run = studies.cut_short(scs, results)
+    # each condition's companion on half the rows: the grid error of its 1 s peak
+    coarse = {f"{name}{COMPANION}": grid_error.companion(sc) for name, sc in scs.items()}
+    coarse = {k: v for k, v in coarse.items() if v is not None}
+    results = studies.run_many(scs | coarse, jobs=jobs, duration_s=duration_s, scheduler=scheduler,
+                               should_stop=should_stop, on_done=on_done, progress=progress, pool=pool)
+    stopped, not_run = studies.cut_short(scs | coarse, results)
     rows = []
     for c in conds:
         if c.name not in results:
             continue
-        res = results[c.name]
+        res, sc = results[c.name], scs[c.name]
         res.save(out / c.name)
         plots.save(plots.torque_figure(res.channels, title=f"{c.name}: drive torque",
-                                       theory=theory.theory_curve(scs[c.name])), out / f"torque_{c.name}.png")
-        rows += layout_rows(scs[c.name], condition_row(scs[c.name], c, res), service_factor, layouts)
+                                       theory=theory.theory_curve(sc)), out / f"torque_{c.name}.png")
+        key = f"{c.name}{COMPANION}"
+        coarse_row = condition_row(coarse[key], c, results[key]) if key in results else None
+        row = with_grid_error(condition_row(sc, c, res), coarse_row, sc.n_rows,
+                              coarse[key].n_rows if key in coarse else None)
+        rows += layout_rows(sc, row, service_factor, layouts)
     text = answer(base, rows)
     with atomic.replacing(out / "sizing.csv") as tmp:
         pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.6g")
@@ -202,7 +224,8 @@ def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition],
 
 def _report(out, base, conds, rows, text, service_factor, stopped, not_run) -> None:
     cols = [("condition", "condition", ""), ("layout", "layout", ""), ("peak_Nm", "peak [N m]", ".1f"),
-            ("peak_1s_Nm", "1 s peak [N m]", ".1f"), ("peak_power_W", "peak power [W]", ".0f"),
+            ("peak_1s_Nm", "1 s peak [N m]", ".1f"), ("grid_error_1s_Nm", "grid error [N m]", ".1f"),
+            ("design_Nm", "design: 1 s peak + grid error [N m]", ".1f"), ("peak_power_W", "peak power [W]", ".0f"),
             ("theory_peak_Nm", "theory peak [N m]", ".1f"), ("k_fitted", "fitted k", ".3f"),
             ("motor_torque_Nm", "per motor [N m]", ".1f"), ("motor_kW", "motor [kW]", "g"),
             ("motors", "motors", ""), ("shaft_safety_factor", "shaft safety", ".1f"),
@@ -213,7 +236,8 @@ def _report(out, base, conds, rows, text, service_factor, stopped, not_run) -> N
     figs = "\n\n".join(f"![{c.name}](torque_{c.name}.png)" for c in conds if any(r["condition"] == c.name for r in rows))
     report.write(out / "report.md", "Sizing", [
         ("Answer", text + cut),
-        ("Table", f"Service factor {service_factor:g} on the 1 s peak; motors from the IEC 60072-1 series through "
+        ("Table", f"Service factor {service_factor:g} on the design torque (the 1 s peak plus its grid error: "
+                  f"the change from a companion run on half the rows, quiltroll.grid_error); motors from the IEC 60072-1 series through "
                   f"the gearbox's efficiency {base.motor.efficiency:g}; shaft torsion for an evenly spread quilt "
                   f"(quiltroll.sizing).\n\n" + report.md_table(rows, cols)),
         ("Torque per condition", figs or "no condition ran"),
