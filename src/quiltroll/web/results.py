@@ -121,7 +121,8 @@ def show_sizing(folder: Path) -> None:
     ui.label(f"sizing {folder.name}").classes("text-lg").props("data-testid=result-title")
     _zip_link(folder.name)
     ui.markdown(info["answer"]).props("data-testid=sizing-answer")
-    keep = ["condition", "layout", "peak_Nm", "peak_1s_Nm", "theory_peak_Nm", "motor_torque_Nm", "motor_kW",
+    keep = ["condition", "layout", "peak_Nm", "peak_1s_Nm", "grid_error_1s_Nm", "design_Nm", "theory_peak_Nm",
+            "motor_torque_Nm", "motor_kW",
             "motors", "shaft_safety_factor", "shaft_twist_deg", "edge_lag_mm", "brake_Nm", "stop"]
     df = pd.DataFrame(info["rows"])
     _table(df[[c for c in keep if c in df.columns]] if len(df) else df, "sizing-table")
