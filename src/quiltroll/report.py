@@ -113,9 +113,11 @@ def run_summary_rows(s: dict) -> list[dict]:
     return rows
 
 
-def run_report(out: Path, sc, res) -> list[str]:
+def run_report(out: Path, sc, res, built=None) -> list[str]:
     """``report.md`` of a run: summary, torque plot, side view and (if OpenGL works) snapshots;
-    returns the warnings it met (no snapshots where there is no OpenGL)."""
+    returns the warnings it met (no snapshots where there is no OpenGL). ``built``: the run's
+    :class:`quiltroll.model.Built` (``run.st.b``), which the pictures then use instead of
+    building the model again."""
     import numpy as np
 
     from quiltroll import plots, render
@@ -123,7 +125,7 @@ def run_report(out: Path, sc, res) -> list[str]:
     warnings = []
     pics = ""
     if len(res.channels["t_s"]) and res.states:
-        rep = render.Replay.from_result(sc, res)
+        rep = render.Replay.from_result(sc, res, built)
         times = tuple(np.linspace(rep.t_s[0], rep.t_s[-1], 3))
         plots.save(render.side_view_figure(rep, times), out / "sideview.png")
         pics = "![side view](sideview.png)\n\n"

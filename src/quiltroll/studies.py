@@ -67,13 +67,14 @@ class CaseProgress:
     summary's ``max_torque_Nm`` (None before)."""
 
 
-def _simulate(args: tuple[Scenario, float | None], should_stop=None, report=None) -> Result:
+def _simulate(args: tuple[Scenario, float | None, bool], should_stop=None, report=None):
     """One case; ``report(t_s, total_s, torque_Nm, peak_Nm)`` about every simulated half second
-    (:class:`CaseProgress`)."""
+    (:class:`CaseProgress`). Its :class:`Result`, or, if the third argument is true, the result
+    and the case's built model (for its pictures)."""
     from quiltroll import engine
     from quiltroll.run.summary import rolling_up
 
-    sc, duration = args
+    sc, duration, with_model = args
     run = engine.Run(sc, duration_s=duration, keep_states=STATE_INTERVAL_S)
     progress = None
     if report is not None:
@@ -90,10 +91,10 @@ def _simulate(args: tuple[Scenario, float | None], should_stop=None, report=None
             report(float(t_s), float(total_s), float(tq[-1]) if n else None, seen["peak"])
 
     run.advance(progress, should_stop)
-    return run.result()
+    return (run.result(), run.st.b) if with_model else run.result()
 
 
-def _pool_case(key: str, args, stop_event, progress_queue) -> Result | None:
+def _pool_case(key: str, args, stop_event, progress_queue):
     """A case in a pool worker: None (not run) if its caller was stopped while it waited."""
     if stop_event.is_set():
         return None
@@ -103,7 +104,7 @@ def _pool_case(key: str, args, stop_event, progress_queue) -> Result | None:
 
 def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | None = None,
              scheduler: str | None = None, should_stop=None, on_done=None, progress=None,
-             pool: CasePool | None = None) -> dict[str, Result]:
+             pool: CasePool | None = None, models: dict | None = None) -> dict[str, Result]:
     """Simulate each named scenario; identical scenarios run once.
 
     ``jobs > 1`` runs them in a :class:`quiltroll.pool.CasePool` of that many workers (the
@@ -123,6 +124,10 @@ def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | 
     that scenario; on Dask once all have ended), and ``progress(p)`` (a :class:`CaseProgress`)
     about every simulated half second of each running case (not on Dask): a study's progress.
     Both are called in the caller's thread.
+
+    ``models``, a dict, receives each case's built model (name -> :class:`quiltroll.model.Built`,
+    from the worker that ran it, without its MjSpec): a study draws its pictures with it instead of
+    building the model again.
     """
     unique: dict[str, Scenario] = {}
     key_of: dict[str, str] = {}
@@ -131,11 +136,15 @@ def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | 
         key_of[name] = key
         unique.setdefault(key, sc)
     keys = list(unique)
-    work = {k: (unique[k], duration_s) for k in keys}
+    work = {k: (unique[k], duration_s, models is not None) for k in keys}
     names_of = {k: [n for n in scenarios if key_of[n] == k] for k in keys}
     by_key: dict[str, Result] = {}
+    built_of: dict = {}
 
-    def finished(k: str, res: Result) -> None:
+    def finished(k: str, got) -> None:
+        res = got
+        if models is not None:
+            res, built_of[k] = got
         by_key[k] = res
         if on_done is not None:
             on_done(names_of[k], res, len(by_key), len(keys))
@@ -160,6 +169,8 @@ def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | 
             _run_in_pool(own, work, should_stop, finished, reporter)
     else:
         _run_in_pool(pool, work, should_stop, finished, reporter)
+    if models is not None:
+        models.update({name: built_of[key_of[name]] for name in scenarios if key_of[name] in built_of})
     return {name: by_key[key_of[name]] for name in scenarios if key_of[name] in by_key}
 
 
@@ -299,14 +310,15 @@ def case_row(name: str, res: Result, start_s: float = 3.0) -> dict:
     }
 
 
-def _save_case(out: Path, name: str, sc: Scenario, res: Result) -> Path:
-    """A case's outputs, with its side view and a rendered end-state snapshot (when OpenGL works)."""
+def _save_case(out: Path, name: str, sc: Scenario, res: Result, built=None) -> Path:
+    """A case's outputs, with its side view and a rendered end-state snapshot (when OpenGL works),
+    drawn with ``built`` (the case's model, :func:`run_many`'s ``models``) or a model built anew."""
     from quiltroll import render
 
     d = res.save(out / name)
     plots.save(plots.torque_figure(res.channels, title=name, theory=theory.theory_curve(sc)), d / "torque.png")
     if res.states and len(res.channels["t_s"]):
-        rep = render.Replay.from_result(sc, res)
+        rep = render.Replay.from_result(sc, res, built)
         times = (rep.t_s[0], 0.5 * (rep.t_s[0] + rep.t_s[-1]), rep.t_s[-1])
         plots.save(render.side_view_figure(rep, times), d / "sideview.png")
         try:
@@ -355,12 +367,13 @@ def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     scenarios = {name: base.replace(**overlay) for name, overlay in TABLE2.items()}
+    models: dict = {}
     results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
-                       on_done=on_done, progress=progress, pool=pool)
+                       on_done=on_done, progress=progress, pool=pool, models=models)
     stopped, not_run = cut_short(scenarios, results)
     rows = []
     for name, res in results.items():
-        _save_case(out, name, scenarios[name], res)
+        _save_case(out, name, scenarios[name], res, models[name])
         plots.save(plots.torque_figure(res.channels, title=f"Fig. 9 — {name}",
                                        theory=theory.theory_curve(scenarios[name])), out / f"fig9_{name}.png")
         q = scenarios[name].quilt
@@ -480,12 +493,13 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
              for g in gradings for r in rows for dt in timesteps}
     scenarios = {name: base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
                  for name, (g, r, dt) in cases.items()}
+    models: dict = {}
     results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
-                       on_done=on_done, progress=progress, pool=pool)
+                       on_done=on_done, progress=progress, pool=pool, models=models)
     stopped, not_run = cut_short(scenarios, results)
     table_rows = []
     for name, res in results.items():
-        _save_case(out, name, scenarios[name], res)
+        _save_case(out, name, scenarios[name], res, models[name])
         lengths = scenarios[name].row_lengths_m
         table_rows.append({"grading": scenarios[name].quilt.row_grading, "rows": len(lengths),
                            "timestep_s": asked[cases[name][2]], "dt_ms": res.summary["dt_s"] * 1e3,
