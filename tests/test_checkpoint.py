@@ -16,9 +16,9 @@ def _scenario(tmp_path, name, text):
 
 CASES = {
     # the single layout with the laid quilt asleep (sleepers' model fields, the servo programme)
-    "single": '[quilt]\nlength_m = 2.0\nrows = 20\ncolumns = 3\n[greenhouse]\napron_m = 0.0\n',
+    "single": '[quilt]\nlength_m = 2.0\nrows = 20\ncolumns = 3\ngrid = "full"\n[greenhouse]\napron_m = 0.0\n',
     # the double layout with the synchronisation controller (its integral) and a speed mismatch
-    "double": ('[machine]\nlayout = "double"\n[quilt]\nlength_m = 2.0\ncolumns = 3\n'
+    "double": ('[machine]\nlayout = "double"\n[quilt]\nlength_m = 2.0\ncolumns = 3\nrows = 35\nrow_grading = "uniform"\n'
                '[greenhouse]\napron_m = 0.0\n[drive]\nspeed_mismatch = 0.02\n'
                '[control]\nenabled = true\nstart_s = 0.2\nperiod_s = 0.05\n'),
 }

@@ -12,15 +12,26 @@ import pandas as pd
 import pytest
 
 
+def _wait_for(path, proc, limit_s: float = 600.0) -> None:
+    """Wait until ``path`` exists (a run's first checkpoint, written atomically), while ``proc``
+    still runs; ``limit_s`` only guards against a hang."""
+    deadline = time.monotonic() + limit_s
+    while not path.exists():
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, f"no {path.name} after {limit_s} s"
+        time.sleep(0.2)
+    assert proc.poll() is None, proc.communicate()
+
+
 @pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_interrupted_run_writes_its_results_and_exits_with_the_signal_code(tmp_path, sig, code):
     out = tmp_path / "run"
-    # the default 3D grid runs at about 1 wall s per simulated s: 60 s cannot finish in the wait
+    # the default, 60 s simulated; signalled once its first checkpoint (1 s simulated) is written,
+    # however long a loaded machine takes to get there (the default ran 60 s in about 20-60 s wall)
     proc = subprocess.Popen([sys.executable, "-m", "quiltroll", "run", "--out", str(out), "--duration", "60",
-                             "--quiet"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            env={**os.environ, "MUJOCO_GL": "egl"})
-    time.sleep(8.0)  # imports, build and a few simulated seconds
-    assert proc.poll() is None, proc.communicate()
+                             "--quiet", "--checkpoint-every", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env={**os.environ, "MUJOCO_GL": "egl"})
+    _wait_for(out / "checkpoint.pkl", proc)
     proc.send_signal(sig)
     stdout, stderr = proc.communicate(timeout=240)
     assert proc.returncode == code, stderr
@@ -94,19 +105,19 @@ def test_interrupted_checkpointed_run_resumes_where_it_stopped(tmp_path):
     on; --resume goes on from there to the end (the records before the stop are kept as they were)."""
     out = tmp_path / "run"
     sc = tmp_path / "s.toml"
-    sc.write_text("[quilt]\ncolumns = 3\nlength_m = 2.0\n[greenhouse]\napron_m = 0.0\n")
+    sc.write_text("[quilt]\ncolumns = 3\ngrid = \"full\"\nlength_m = 2.0\n[greenhouse]\napron_m = 0.0\n")
+    # (the grid error's companion run is left out: this is about the run's own state)
     proc = subprocess.Popen([sys.executable, "-m", "quiltroll", "run", str(sc), "--out", str(out),
-                             "--quiet", "--checkpoint-every", "5"], stdout=subprocess.PIPE,
+                             "--quiet", "--checkpoint-every", "5", "--no-grid-error"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env={**os.environ, "MUJOCO_GL": "egl"})
-    time.sleep(6.0)
-    assert proc.poll() is None, proc.communicate()
+    _wait_for(out / "checkpoint.pkl", proc)  # its first checkpoint, at 5 s simulated
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=240)
     assert proc.returncode == 130, stderr
     assert f"quiltroll run --resume {out}" in stderr
     before = pd.read_csv(out / "timeseries.csv")
     t_stop = json.loads((out / "summary.json").read_text())["sim_s"]
-    done = subprocess.run([sys.executable, "-m", "quiltroll", "run", "--resume", str(out), "--quiet"],
+    done = subprocess.run([sys.executable, "-m", "quiltroll", "run", "--resume", str(out), "--quiet", "--no-grid-error"],
                           capture_output=True, text=True, timeout=600, env={**os.environ, "MUJOCO_GL": "egl"})
     assert done.returncode == 0, done.stderr
     after = pd.read_csv(out / "timeseries.csv")

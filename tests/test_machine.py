@@ -122,7 +122,8 @@ def test_compliant_shaft_twists_as_the_tube(default_scenario, segments):
 
 
 def _double(**kw):
-    base = presets.default().replace(quilt={"length_m": 2.0, "columns": 4}, greenhouse={"apron_m": 0.0})
+    base = presets.default().replace(quilt={"length_m": 2.0, "columns": 4, "rows": 35, "row_grading": "uniform"},
+                                     greenhouse={"apron_m": 0.0})
     return base.replace(machine={"layout": "double"}, **kw)
 
 
@@ -347,19 +348,17 @@ _STRADDLE = pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "is the trimmed offset with a sharp 64 deg corner (0.093 m in front of the foot), and a frame "
     "whose 12 cm wheelbase straddles it starts with one wheel station 3-9 cm off the rail (under "
     "the apron's rail, or under the roof's) and stays there: a clamping frame cannot pass the corner"))
-_COARSE = pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "the double layout on a coarse grid (12-20 rows of a 2-2.5 m quilt) diverges within 0.1-0.5 s "
-    "at the automatic 2 ms step, with or without an apron, with 1 column (no bushings) as with 3: "
-    "laid fragments near the roll sink into the roof in a growing oscillation; stable at 1 ms or "
-    "with 2 shaft segments instead of 10 (the automatic step misses a limit of the compliant shaft "
-    "with heavy fragments); the single layout is stable"))
+# The coarse grid (12 rows of a 2.4 m quilt) diverged within 0.1-0.5 s at the automatic 2 ms step
+# until issue 24 (laid fragments near the roll sank into the roof in a growing oscillation; an
+# xfail here): the roof's contacts then ran at MuJoCo's default 0.02 s time constant, not
+# contact.timeconst_s, and with them fixed (model/roof.py) it holds.
 
 
 @pytest.mark.parametrize("length_m, rows", [
     pytest.param(2.4, 35, id="roll on the roof 0.19 m above the foot"),
     pytest.param(2.5, 35, id="roll at the foot", marks=_STRADDLE),
     pytest.param(2.65, 35, id="roll on the apron", marks=_STRADDLE),
-    pytest.param(2.4, 12, id="coarse grid", marks=_COARSE),
+    pytest.param(2.4, 12, id="coarse grid"),
 ])
 def test_double_layout_with_an_apron_keeps_the_frames_on_their_rails(length_m, rows):
     """The double layout over an arc roof with a 0.5 m apron, 3 columns, 3 s of roll-up: at the

@@ -8,7 +8,8 @@ from quiltroll import engine, presets, render
 
 @pytest.fixture(scope="module")
 def tiny():
-    sc = presets.default().replace(quilt={"columns": 2, "length_m": 2.0}, greenhouse={"apron_m": 0.0})
+    sc = presets.default().replace(quilt={"columns": 2, "grid": "full", "rows": 35, "row_grading": "uniform", "length_m": 2.0},
+                                   greenhouse={"apron_m": 0.0})
     res = engine.simulate(sc, duration_s=3.0, keep_states=0.5)
     return sc, res, render.Replay.from_result(sc, res)
 

@@ -480,7 +480,8 @@ def _study(args, stop) -> int:
     else:
         if len(args.columns) != 1:
             raise ScenarioError("--columns", "give one number of columns")
-        base = base.replace(quilt={"columns": args.columns[0]})
+        # columns > 1: the full grid of them (grid = "auto" would build one column of full width)
+        base = base.replace(quilt={"columns": args.columns[0]} | ({"grid": "full"} if args.columns[0] > 1 else {}))
         for g in args.grading:  # validate every case before running any
             for r in args.rows:
                 for dt in args.dt:

@@ -68,8 +68,16 @@ def unavailable(reason: str) -> dict:
 
 def run_companion(sc: Scenario, duration_s: float | None, stop_event) -> dict:
     """Run the companion ``sc`` (in a pool worker) and return its summary; stops at its next
-    record once ``stop_event`` (a manager event) is set."""
+    record once ``stop_event`` (a manager event) is set, or once the process that started the
+    worker is gone (a run killed outright leaves no one to set the event)."""
+    import os
+
     from quiltroll import engine
     from quiltroll.studies import POOL_POLL_S, _PolledStop
 
-    return engine.simulate(sc, duration_s=duration_s, should_stop=_PolledStop(stop_event, POOL_POLL_S)).summary
+    parent, polled = os.getppid(), _PolledStop(stop_event, POOL_POLL_S)
+
+    def should_stop() -> bool:
+        return os.getppid() != parent or polled()
+
+    return engine.simulate(sc, duration_s=duration_s, should_stop=should_stop).summary

@@ -68,7 +68,7 @@ def bending_torque_Nm(rolled_m, *, width_m: float, bending_rigidity_Nm: float, s
                       thickness_m: float):
     """Torque [N m] that bends the quilt onto the roll (not in the paper; docs/paper.md, item 13).
 
-    .. math:: M_b = \frac{D\,L}{2 r}, \qquad r = \sqrt{r_0^2 + S\delta/\pi}
+    .. math:: M_b = \\frac{D\\,L}{2 r}, \\qquad r = \\sqrt{r_0^2 + S\\delta/\\pi}
 
     A quilt of bending rigidity ``D`` per unit width [N m] (``quilt.bending_rigidity_Nm``) and
     width ``L`` [m], bent from flat onto radius ``r``, stores ``L D / (2 r^2)`` per metre; the roll
