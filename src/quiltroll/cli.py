@@ -371,7 +371,7 @@ def _run(args, stop, on_progress=None) -> int:
     if sc.machine.layout == "double" and len(res.channels["t_s"]):
         plots.save(plots.fig7_figure(res.channels, title="double-side machine: ends, motors, deviation"),
                    out / "fig7.png")
-    for w in report.run_report(out, sc, res):
+    for w in report.run_report(out, sc, res, built=built):
         console.print(f"[yellow]warning:[/] {w}")
     res.save_summary(out)
     s = res.summary
