@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from decimal import ROUND_FLOOR, Decimal
 
 import mujoco
 
@@ -17,6 +18,27 @@ DT_MAX_S = 2.0e-3
 
 DT_SAFETY = 0.5
 """Fraction of an explicit element's stability limit ``2/omega`` admitted as time step."""
+
+DT_DIGITS = 3
+"""Significant digits of the automatic time step (rounded down: :func:`round_down`)."""
+
+
+def round_down(x: float, digits: int = DT_DIGITS) -> float:
+    """``x`` > 0 rounded down (towards zero) to ``digits`` significant decimal digits, never above
+    ``x``: 1.036317147904722e-3 -> 1.03e-3.
+
+    The automatic step is the stability limit rounded so: the bushings' coupled limit comes from
+    scipy's Lanczos iteration (``eigsh``), whose last bits depend on the BLAS kernels a processor
+    gets and on OpenBLAS's thread count (the paper grid's 1.036317147904722 ms on 2 threads,
+    ...7212 on 1, ...731 on another machine), and a step that differs in its last bits changes every
+    later bit of a run. Rounded, both give 1.03 ms; only a limit within a few
+    ulps of a 3-digit boundary could still round apart. The decimal of ``x``'s shortest repr is
+    floored, so a limit that already has 3 digits (2.5e-3) keeps its value exactly, and the float
+    nearest to a floored decimal is never above ``x`` (rounding to nearest is monotone)."""
+    if not math.isfinite(x) or x <= 0:
+        return x
+    d = Decimal(repr(x))
+    return float(d.quantize(Decimal(1).scaleb(d.adjusted() - digits + 1), rounding=ROUND_FLOOR))
 
 
 def _timestep(sc: Scenario, bushings: BushingSet) -> tuple[float, dict[str, float], list[str]]:
@@ -39,7 +61,8 @@ def _timestep(sc: Scenario, bushings: BushingSet) -> tuple[float, dict[str, floa
     dt_stable = min(limits.values())
     warnings = []
     if sc.numerics.timestep_s == AUTO:
-        dt = min(DT_MAX_S, dt_stable)
+        # rounded down to DT_DIGITS digits: the same step on every machine (round_down)
+        dt = min(DT_MAX_S, round_down(dt_stable))
     else:
         dt = float(sc.numerics.timestep_s)
         if dt > dt_stable:
