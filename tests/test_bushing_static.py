@@ -27,7 +27,9 @@ MATERIALS = {
 
 def _pair(quilt: dict):
     """The MuJoCo pair, its bushing (critically damped coordinates) and its automatic step."""
-    sc = presets.default().replace(quilt=quilt)
+    # a pair of the paper's grid (35 uniform rows x 10 columns: 0.3 m x 8.6 cm fragments); the
+    # default's reduced model has no bushings
+    sc = presets.default().replace(quilt={"grid": "full", "rows": 35, "row_grading": "uniform"} | quilt)
     q = sc.quilt
     lx, ly, h = q.column_width_m, float(sc.row_lengths_m[0]), q.thickness_m
     mass = q.areal_density_kg_m2 * lx * ly
