@@ -50,6 +50,9 @@ except ImportError as exc:  # pragma: no cover - the test extra installs both
     _IMPORT_ERROR = f"browser tests need nicegui and playwright (pip install -e '.[test]'): {exc}"
 else:
     _IMPORT_ERROR = None
+    # a page's checks wait as long as its actions (30 s, _open), not Playwright's 5 s: a loaded
+    # machine took longer to draw a plot
+    expect.set_options(timeout=30_000)
 
 ROOF_ONLY = {"greenhouse.apron_m": "0", "quilt.length_m": "2.0", "quilt.thickness_m": "0.02"}
 """The form's changes for the quick scenario: Table 2 case 4's roof-only quilt, 2 cm thick."""
@@ -62,6 +65,22 @@ thickness_m = 0.02
 grid = "reduced"
 """
 DURATION_S = "3"
+
+JOB_LIMIT_S = 900.0
+"""How long a test waits for a job to start, report or end [s]. Its jobs take 2-30 s of wall time
+on a free 2-core machine; with a `quiltroll run` beside the tests they took several times that,
+past the fixed 60-120 s waits these tests had (issue 24). A wait ends as soon as the job's card
+says so, so the limit costs nothing on a fast machine."""
+
+ENDED = r"^(finished|cancelled|failed)"
+"""A job's state line once it has ended, whichever way (the test then checks which)."""
+
+RELOADED = ("the page reloaded while the test waited for its job, losing what it showed (the editor's "
+            "values): NiceGUI reloads a page whose connection missed the server's ping, which a loaded "
+            "machine does at NiceGUI's default reconnect_timeout of 3 s (ping timeout 2 s)")
+
+SERVER_LIMIT_S = 300.0
+"""How long a test waits for ``quiltroll serve`` to answer [s] (a few seconds on a free machine)."""
 
 
 def _free_port() -> int:
@@ -77,7 +96,7 @@ def _start_server(runs: Path) -> tuple[subprocess.Popen, str]:
     proc = subprocess.Popen([sys.executable, "-m", "quiltroll", "serve", "--port", str(port), "--runs", str(runs)],
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env, text=True)
     url = f"http://127.0.0.1:{port}/"
-    deadline = time.time() + 60
+    deadline = time.time() + SERVER_LIMIT_S
     while time.time() < deadline:
         if proc.poll() is not None:
             raise RuntimeError(f"quiltroll serve exited: {proc.stdout.read()}")
@@ -87,7 +106,7 @@ def _start_server(runs: Path) -> tuple[subprocess.Popen, str]:
         except (urllib.error.URLError, ConnectionError, TimeoutError):
             time.sleep(0.3)
     proc.terminate()
-    raise RuntimeError("quiltroll serve did not answer within 60 s")
+    raise RuntimeError(f"quiltroll serve did not answer within {SERVER_LIMIT_S:.0f} s")
 
 
 def _stop_server(proc: subprocess.Popen) -> None:
@@ -131,6 +150,7 @@ def _open(browser, url: str):
     pg = ctx.new_page()
     pg.set_default_timeout(30_000)
     pg.goto(url)
+    pg.evaluate("window.quiltrollTestPage = true")  # gone if the page reloads (_until)
     return ctx, pg
 
 
@@ -178,15 +198,38 @@ def _quick_scenario(pg) -> None:
 
 
 def _last_job(pg):
-    return pg.locator('.q-card[data-testid^="job-2"]').last
+    """The card of the job started last, by its run folder's name (the card stays that job's)."""
+    card = pg.locator('.q-card[data-testid^="job-2"]').last
+    expect(card).to_be_visible()
+    return pg.locator(f'.q-card[data-testid="{card.get_attribute("data-testid")}"]').last
 
 
 def _start(pg, duration: str):
     _fill(pg, "duration", duration)
     pg.get_by_test_id("start").click()
-    job = _last_job(pg)
-    expect(job).to_be_visible()
-    return job
+    return _last_job(pg)
+
+
+def _until(pg, job, part: str, pattern: str, absent: bool = False):
+    """Wait until the text of ``part`` (``job-state``, ``job-progress``) of the card ``job`` matches
+    ``pattern`` (with ``absent``: no longer matches), polling the job's own state as its card shows
+    it, for at most :data:`JOB_LIMIT_S`; ``job`` back. A page reloaded meanwhile fails at once
+    (:data:`RELOADED`)."""
+    from playwright.sync_api import Error
+
+    deadline = time.monotonic() + JOB_LIMIT_S
+    text = None
+    while time.monotonic() < deadline:
+        try:
+            if not pg.evaluate("window.quiltrollTestPage === true"):
+                pytest.fail(RELOADED)
+            text = job.get_by_test_id(part).inner_text(timeout=5_000)
+            if bool(re.search(pattern, text)) != absent:
+                return job
+        except Error:  # the page navigating, or too slow to answer: look again
+            pass
+        time.sleep(0.5)
+    pytest.fail(f"{part} {'still' if absent else 'not yet'} {pattern!r} after {JOB_LIMIT_S:.0f} s: {text!r}")
 
 
 def _cli_run(tmp_path: Path, toml: str, duration: str) -> tuple[Path, dict]:
@@ -253,8 +296,8 @@ def test_invalid_value_shows_the_cli_message_and_blocks_the_run(page, tmp_path, 
 
 def test_run_progress_plot_summary_equal_the_cli_and_zip(page, tmp_path):
     _quick_scenario(page)
-    job = _start(page, DURATION_S)
-    expect(job.get_by_test_id("job-state")).to_have_text("finished (stopped: duration)", timeout=90_000)
+    job = _until(page, _start(page, DURATION_S), "job-state", ENDED)
+    expect(job.get_by_test_id("job-state")).to_have_text("finished (stopped: duration)")
     # progress: the simulated time reached and the torque at the end
     expect(job.get_by_test_id("job-progress")).to_contain_text(f"simulated {float(DURATION_S):.1f} s of "
                                                               f"{float(DURATION_S):.1f} s; torque now ")
@@ -285,8 +328,8 @@ def test_run_progress_plot_summary_equal_the_cli_and_zip(page, tmp_path):
         assert zf.read(f"{top}/timeseries.csv") == (cli_dir / "timeseries.csv").read_bytes()
     # the side-view animation: a queued job, then shown with the run
     page.get_by_test_id("animate").click()
-    anim = _last_job(page)
-    expect(anim.get_by_test_id("job-state")).to_have_text("finished", timeout=90_000)
+    anim = _until(page, _last_job(page), "job-state", r"^(finished$|cancelled|failed)")  # not its run's card
+    expect(anim.get_by_test_id("job-state")).to_have_text("finished")
     anim.get_by_test_id("job-show").click()
     img = page.get_by_test_id("animation")
     expect(img).to_be_visible()
@@ -298,15 +341,17 @@ def test_run_progress_plot_summary_equal_the_cli_and_zip(page, tmp_path):
 
 
 def test_cancel_keeps_partial_results(page):
-    # the full 10-column grid: slow enough to be caught running (about 1-4 s wall per simulated s)
+    # the default grid: slow enough to be caught running (about 0.6-4 s wall per simulated s)
     job = _start(page, "30")
     progress = job.get_by_test_id("job-progress")
-    expect(job.get_by_test_id("job-state")).to_have_text("running", timeout=60_000)
-    expect(progress).not_to_contain_text("simulated 0.0 s", timeout=60_000)
+    _until(page, job, "job-state", "^running")
+    _until(page, job, "job-progress", "simulated 0.0 s", absent=True)
+    expect(job.get_by_test_id("job-state")).to_have_text("running")
     assert "of 30.0 s" in progress.inner_text() and "ETA" in progress.inner_text()
     _shot(page, "running")
     job.get_by_test_id("job-cancel").click()
-    expect(job.get_by_test_id("job-state")).to_contain_text("cancelled", timeout=60_000)
+    _until(page, job, "job-state", ENDED)
+    expect(job.get_by_test_id("job-state")).to_contain_text("cancelled")
     job.get_by_test_id("job-show").click()
     expect(page.get_by_test_id("summary-stop_reason")).to_have_text("interrupted")
     sim = float(page.get_by_test_id("summary-sim_s").inner_text())
@@ -338,8 +383,8 @@ def test_upload_roof_csv_and_toml_round_trip(page, tmp_path):
     _shot(page, "roof_csv")
     # a run on the uploaded roof: the CSV travels into the run folder beside its scenario
     _choose(page, "quilt.grid", "reduced")
-    job = _start(page, "1")
-    expect(job.get_by_test_id("job-state")).to_have_text("finished (stopped: duration)", timeout=90_000)
+    job = _until(page, _start(page, "1"), "job-state", ENDED)
+    expect(job.get_by_test_id("job-state")).to_have_text("finished (stopped: duration)")
     page.get_by_test_id("tab-scenario").click()
     # the TOML downloaded names the upload by its plain name (no server path), and loads back
     _fill(page, "quilt.thickness_m", "0.018")
@@ -415,8 +460,8 @@ def test_sizing_shows_the_answer_and_table_of_quiltroll_size(page, tmp_path, cap
     expect(page.get_by_test_id("conditions")).to_have_text("sizing conditions from the uploaded TOML: soaked")
     expect(_field(page, "quilt.grid")).to_have_value("reduced")
     _choose(page, "job-kind", "sizing")
-    job = _start(page, "2")
-    expect(job.get_by_test_id("job-state")).to_have_text("finished", timeout=120_000)
+    job = _until(page, _start(page, "2"), "job-state", ENDED)
+    expect(job.get_by_test_id("job-state")).to_have_text("finished")
     job.get_by_test_id("job-show").click()
     out = tmp_path / "size"
     assert cli.main(["size", str(sc), "--out", str(out), "--duration", "2", "--jobs", "1"]) == 0
@@ -438,10 +483,10 @@ def test_table2_study_lists_its_cases(page):
     job = _start(page, "1")
     progress = job.get_by_test_id("job-progress")
     # while it runs: the case, its torque so far and an ETA from the pace
-    expect(progress).to_contain_text(re.compile(r"torque now -?\d+\.\d\d N m, peak -?\d+\.\d\d N m; .*ETA \d+ s"),
-                                     timeout=120_000)
+    _until(page, job, "job-progress", r"torque now -?\d+\.\d\d N m, peak -?\d+\.\d\d N m; .*ETA \d+ s")
     _shot(page, "study_running")
-    expect(job.get_by_test_id("job-state")).to_have_text("finished", timeout=120_000)
+    _until(page, job, "job-state", ENDED)
+    expect(job.get_by_test_id("job-state")).to_have_text("finished")
     # its cases one after the other in the one worker (1 and 3 run once: 3 cases)
     expect(progress).to_contain_text("case 3 of 3 (case4_t1.5cm_L200cm): simulated 1.0 s of 1.0 s")
     expect(progress).to_contain_text("3 of 3 cases done")
@@ -484,10 +529,10 @@ def test_ctrl_c_on_the_server_stops_a_running_job_which_keeps_its_results(browse
     proc, url = _start_server(runs)
     try:
         ctx, pg = _open(browser, url)
-        job = _start(pg, "30")  # the full 10-column grid, as in the cancel test
-        expect(job.get_by_test_id("job-progress")).not_to_contain_text("simulated 0.0 s", timeout=60_000)
+        job = _start(pg, "30")  # the default grid, as in the cancel test
+        _until(pg, job, "job-progress", "simulated 0.0 s", absent=True)
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=60) == 130
+        assert proc.wait(timeout=JOB_LIMIT_S) == 130  # after the job has written its results
         ctx.close()
     finally:
         if proc.poll() is None:

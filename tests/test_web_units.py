@@ -209,7 +209,8 @@ def test_job_queue_runs_reports_progress_and_takes_a_queued_job_off(tmp_path, qu
     assert first.t_s == pytest.approx(2.0) and first.total_s == pytest.approx(2.0)
     s = json.loads((tmp_path / "runs" / first.name / "summary.json").read_text())
     assert len(first.torque_points) == len(first.t_points) == 200  # every record, 10 ms apart
-    assert max(first.torque_points) == pytest.approx(s["max_torque_Nm"])
+    # every record came: their largest torque is the run's, of the start-up transient or the roll-up
+    assert max(first.torque_points) == pytest.approx(max(s["max_torque_Nm"], s["startup_max_torque_Nm"]))
     assert second.status == "cancelled"
     assert runs.kind_of(tmp_path / "runs" / second.name) == "incomplete"
     assert json.loads((tmp_path / "runs" / second.name / jobs.META).read_text())["status"] == "cancelled"
