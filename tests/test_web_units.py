@@ -278,6 +278,14 @@ def test_a_dead_progress_queue_is_raised_not_swallowed(tmp_path):
         manager.join()
         with pytest.raises((EOFError, OSError)):  # a proxy to a dead manager: broken pipe
             q.poll()
+        # the server's poll then marks every active job failed, saying why, and goes on
+        from quiltroll.web import app
+
+        q.jobs["j1"] = jobs.Job(id="j1", kind="run", name="r", label="r", status="running")
+        q.jobs["j2"] = jobs.Job(id="j2", kind="run", name="s", label="s", status="done")
+        app._poll_once(q)
+        assert q.jobs["j1"].status == "failed" and "can no longer be read" in q.jobs["j1"].message
+        assert q.jobs["j2"].status == "done"
     finally:
         q.pool._executor.shutdown()
 

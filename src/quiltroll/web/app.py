@@ -143,13 +143,29 @@ def _page() -> None:
     ui.timer(0.5, tick)
 
 
+def _poll_once(q) -> None:
+    """Apply the pool's messages to the jobs of ``q`` (a :class:`jobs.JobQueue`); if reading them
+    fails (the pool's manager is gone), every active job's card says so, failed, and the server
+    log gets one line, rather than the cards freezing where they were."""
+    try:
+        q.poll()
+    except Exception as exc:  # noqa: BLE001 -- any error but an empty queue (JobQueue.poll)
+        lost = [j for j in q.jobs.values() if j.active]
+        for job in lost:
+            job.status, job.message = "failed", (f"its progress can no longer be read ({type(exc).__name__}: "
+                                                 f"{exc}); restart quiltroll serve")
+        if lost:
+            print(f"quiltroll serve: the job pool's progress cannot be read ({type(exc).__name__}: {exc}); "
+                  f"{len(lost)} job(s) marked failed", flush=True)
+
+
 async def _poll_forever() -> None:
     import asyncio
 
     while True:
         q = STATE["queue"]
         if q is not None:
-            q.poll()
+            _poll_once(q)
         await asyncio.sleep(0.2)
 
 
@@ -175,5 +191,8 @@ def serve(host: str, port: int, runs_dir: str | Path, workers: int = 1) -> None:
     ui.page("/")(_page)
     print(f"quiltroll web app on http://{host}:{port} (runs in {STATE['runs_dir']}, {workers} worker(s)); "
           f"Ctrl-C stops it", flush=True)
+    # reconnect_timeout: NiceGUI's default 3 s (a 2 s ping) dropped the page of a browser on a
+    # loaded machine, which then reloaded and lost its job cards and edits (measured in the
+    # browser tests beside a quiltroll run)
     ui.run(host=host, port=port, reload=False, show=False, title="quiltroll", favicon="🌀",
-           uvicorn_logging_level="warning")
+           uvicorn_logging_level="warning", reconnect_timeout=30.0)
