@@ -262,3 +262,18 @@ def test_studies_stopped_before_any_case_report_that_none_ran(tmp_path):
     t2 = studies.table2(tmp_path / "t", _tiny(), should_stop=lambda: True)
     assert t2.results == {} and t2.not_run == list(TABLE2)
     assert len(pd.read_csv(tmp_path / "t" / "table2.csv")) == 0  # a table with its header, no rows
+
+
+def test_convergence_figure_draws_one_line_per_step_asked_for():
+    """Two automatic-step cases whose steps differ in the third digit (bushings) are one line of the
+    figure, not two one-point lines (they were grouped by the step used)."""
+    import pandas as pd
+
+    from quiltroll import plots
+
+    rows = [{"grading": "uniform", "rows": n, "timestep_s": "auto", "dt_ms": dt, "peak_Nm": 1.0, "peak_1s_Nm": 1.0,
+             "mean_Nm": 1.0, "mean_ratio": 1.0, "theory_peak_Nm": 1.0, "stop": "wound"}
+            for n, dt in ((10, 1.03), (20, 1.02))]
+    fig = plots.convergence_figure(pd.DataFrame(rows))
+    means = [ln for ln in fig.axes[0].get_lines() if ln.get_label().startswith("mean")]
+    assert len(means) == 1 and len(means[0].get_xdata()) == 2

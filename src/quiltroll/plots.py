@@ -80,10 +80,12 @@ def convergence_figure(table):
     fig = Figure(figsize=(11, 4.5))
     (ax, ax2) = fig.subplots(1, 2)
     done = ~table["stop"].astype(str).str.startswith("diverged")
-    for i, ((grading, dt), grp) in enumerate(table.groupby(["grading", "dt_ms"])):
+    # one line per grading and time step asked for (the automatic step moves with the rows where
+    # there are bushings: grouped by the step used, each case was a point of its own)
+    for i, ((grading, dt), grp) in enumerate(table.groupby(["grading", table["timestep_s"].astype(str)])):
         g = grp.sort_values("rows")
         ok = g[done[g.index]]
-        tag = f"{grading}, dt {dt:.2g} ms"
+        tag = f"{grading}, dt {dt if dt == 'auto' else f'{float(dt) * 1e3:.2g} ms'}"
         ax.plot(ok["rows"], ok["peak_Nm"], "o-", color=f"C{i}", label=f"peak, {tag}")
         ax.plot(ok["rows"], ok["peak_1s_Nm"], "s--", color=f"C{i}", label=f"1 s peak, {tag}")
         ax.plot(ok["rows"], ok["mean_Nm"], "^:", color=f"C{i}", label=f"mean, {tag}")
