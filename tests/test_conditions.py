@@ -70,12 +70,13 @@ def test_deep_snow_is_carried_as_an_added_load_not_a_density(default_scenario):
 
 
 def test_built_quilt_carries_the_added_load(default_scenario):
-    """The default 35 x 10 grid with 2 kg/m^2 added: the fragments' masses sum to (1.5 + 2) kg/m^2
+    """The paper's 35 x 10 grid with 2 kg/m^2 added: the fragments' masses sum to (1.5 + 2) kg/m^2
     x 3 m x 3 m = 31.5 kg; each fragment (0.3 m x 3/35 m x 0.015 m, the dry thickness) is a box of
     mass 3.5 x 0.3 x 3/35 = 0.09 kg whose inertia is m (b^2 + c^2) / 12 about each axis."""
     from quiltroll.model import build
 
-    sc = default_scenario.replace(quilt={"added_load_kg_m2": 2.0})
+    sc = default_scenario.replace(quilt={"added_load_kg_m2": 2.0, "rows": 35, "row_grading": "uniform",
+                                         "grid": "full"})
     b = build(sc)
     m = b.model
     assert sum(m.body_mass[i] for i in b.frag_body.reshape(-1)) == pytest.approx(31.5, rel=1e-9)
