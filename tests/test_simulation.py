@@ -63,14 +63,14 @@ def test_reduced_model_equals_the_full_grid(small_grid_run):
 
 def test_sleep_distance_auto():
     """"auto": twice the theory's final roll radius (Eq. 12 at the whole quilt length) plus two
-    fragment lengths, by hand. Default (3 m, 1.5 cm, 35 rows): r = sqrt(0.033^2 + 3.0 x 0.015/pi)
+    fragment lengths (the longest), by hand. The paper's grid (3 m, 1.5 cm, 35 uniform rows): r = sqrt(0.033^2 + 3.0 x 0.015/pi)
     = sqrt(0.001089 + 0.0143239) = 0.1241489 m, 2 r + 2 x 3.0/35 = 0.2482978 + 0.1714286 =
     0.4197264 m. A 2 m quilt of 2 cm in 40 rows: r = sqrt(0.001089 + 2.0 x 0.02/pi) = 0.1175644 m,
     2 r + 2 x 0.05 = 0.3351289 m. The double layout keeps the quilt awake (docstring of
     quiltroll.sleeping.sleep_ahead_m); a distance given is used as it is."""
     from quiltroll.sleeping import sleep_ahead_m
 
-    sc = presets.default()
+    sc = presets.default().replace(quilt={"rows": 35, "row_grading": "uniform"})
     assert sleep_ahead_m(sc) == pytest.approx(0.4197264, abs=1e-7)
     other = sc.replace(quilt={"length_m": 2.0, "thickness_m": 0.02, "rows": 40})
     assert sleep_ahead_m(other) == pytest.approx(0.3351289, abs=1e-7)
@@ -190,7 +190,8 @@ def test_a_divergence_stops_the_run_at_its_step_not_at_the_next_record():
 def test_short_quilt_on_gentle_slope_does_not_sink_into_roof():
     # regression: with a cylinder roof and MuJoCo's native CCD the lowest fragment sank 11 mm into
     # the roof within 0.1 s for a 1.0 m quilt (roll on a 31 deg slope); the convex hull roof holds
-    sc = presets.default().replace(quilt={"length_m": 1.0, "columns": 1}, greenhouse={"apron_m": 0.0})
+    sc = presets.default().replace(quilt={"length_m": 1.0, "columns": 1, "rows": 35, "row_grading": "uniform"},
+                                   greenhouse={"apron_m": 0.0})
     res = engine.simulate(sc, duration_s=3.0)
     assert res.summary["stable"]
     assert res.channels["max_penetration_m"].max() < 0.2 * sc.quilt.thickness_m
@@ -254,3 +255,39 @@ def test_record_interval_does_not_change_the_trajectory():
     tq = fine.channels["torque_Nm"].reshape(-1, 2).mean(axis=1)
     np.testing.assert_allclose(coarse.channels["torque_Nm"], tq, rtol=1e-12, atol=1e-12 * np.abs(tq).max())
     assert coarse.summary["sleep"] == sleep  # the sleepers' creep too
+
+
+def test_a_release_puts_the_relaid_quilt_back_to_sleep():
+    """A release: the quilt laid back far behind the roll sleeps again (quiltroll.sleeping: the
+    sleep distance mirrored, plus a tenth of it). The 2 m quilt on 20 rows of 10 cm (reduced
+    grid): 0.406 m ahead at the start, so the rows whose centres (0.05 + 0.1 k m from the ridge
+    end) lie above 2.0 - 0.406 = 1.594 m sleep: k <= 15, 16 fragments. The release ends with 5 cm
+    on the roll, its contact 1.95 m down the quilt; more than 1.1 x 0.406 = 0.447 m above it, up to
+    1.503 m: k <= 14, 15 fragments asleep again (until issue 24: none, the whole quilt awake while
+    it unwound). Against the whole quilt awake, over the release (the drive reversed, from its
+    own start in each run) the same standard as the roll-up's sleeping: mean torque within 0.5 %,
+    peak within 2 %, 1 s averages (the holding torque among them) within 2 % of the peak
+    (measured: mean -0.007 %, peak equal to 5 digits, 1 s averages within 0.4 %); the sleepers
+    stay put (under 0.05 mm; measured 6 um)."""
+    sc = _roof_only(grid="reduced", rows=20, row_grading="uniform").replace(drive={"direction": "release"})
+    res = engine.simulate(sc)
+    awake = engine.simulate(sc.replace(numerics={"sleep_ahead_m": 0}))
+    for r in (res, awake):
+        assert r.summary["stop_reason"] == "released"
+    sleep = res.summary["sleep"]
+    assert sleep["asleep_at_start"] == 16 and sleep["asleep_at_end"] == 15
+    assert sleep["max_creep_m"] < 5e-5
+    a = res.channels["torque_Nm"][res.channels["phase"] == 1]
+    b = awake.channels["torque_Nm"][awake.channels["phase"] == 1]
+    n = min(len(a), len(b))
+    assert n > 5000  # over 50 s of release
+    a, b = a[:n], b[:n]
+    peak = np.abs(b).max()
+    assert a.mean() == pytest.approx(b.mean(), rel=5e-3)
+    assert a.max() == pytest.approx(b.max(), rel=0.02)
+    per_s = int(round(1.0 / 0.01))
+    avg_a = a[: n // per_s * per_s].reshape(-1, per_s).mean(axis=1)
+    avg_b = b[: n // per_s * per_s].reshape(-1, per_s).mean(axis=1)
+    assert np.abs(avg_a - avg_b).max() < 0.02 * peak
+    hold_a, hold_b = res.summary["release"]["holding_1s_Nm"], awake.summary["release"]["holding_1s_Nm"]
+    assert abs(hold_a - hold_b) < 0.02 * peak

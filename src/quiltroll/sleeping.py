@@ -20,10 +20,15 @@ the torque chattered (window maxima 10-40 % above the awake model's) and contact
 deep (2.6 mm awake). With the damping lock, over the first 40 s: peak +0.5 %, mean +0.1 %,
 1 s-averaged torque within 0.15 N m, deepest contact 1.0 mm (bench/NOTES.md).
 
-Fragments go to sleep once, at the start (1 mm above the roof, where the quilt is laid), and
-wake, for good, as soon as the roll comes within ``ahead_m`` (the roll's own radius is well
-inside it), with their bits, weight and joint damping restored; the stepper checks every
-:data:`CHECK_PERIOD_S`. A release never puts a fragment back to sleep.
+Fragments go to sleep at the start (1 mm above the roof, where the quilt is laid), and wake as
+soon as the roll comes within ``ahead_m`` (the roll's own radius is well inside it), with their
+bits, weight and joint damping restored; the stepper checks every :data:`CHECK_PERIOD_S`. Once
+the drive has reversed (a release), the same distance mirrored puts the quilt laid back behind
+the roll to sleep again: a fragment whose centre lies more than ``ahead_m`` (plus
+:data:`RESLEEP_MARGIN` of it) up the roof from the roll's contact sleeps where it lies (until
+issue 24 a release never did, and the whole quilt stayed awake while it unwound). By then it has
+lain still for the ``ahead_m / (omega r)`` the roll took to move that far (over ``2 / omega``,
+7 s at 16.8 deg/s).
 """
 
 from __future__ import annotations
@@ -49,6 +54,11 @@ is unchanged bit for bit. Safe: the roll reaches its radius ``r`` up the roof fr
 and ``ahead_m`` (``"auto"``) is at least ``2 r + 2`` rows, a margin of more than ``r``; between two
 checks the contact moves ``omega r CHECK_PERIOD_S``, 0.3 % of ``r`` at 16.8 deg/s (0.0029 rad),
 6 % at the largest allowed speed, 360 deg/s."""
+
+RESLEEP_MARGIN = 0.1
+"""In a release a fragment sleeps again this fraction of ``ahead_m`` farther from the roll than
+where it would wake: a roll that moves back a little (its contact is not monotonic as it steps
+off a layer's end) does not wake and re-sleep the same fragment over and over."""
 
 WAKE_ROWS = 2
 """Fragment lengths added to twice the roll's final radius for ``sleep_ahead_m = "auto"``."""
@@ -79,12 +89,14 @@ class LaidQuilt:
     """Puts the laid fragments of ``built`` to sleep in ``model`` (a copy the run owns) and wakes them.
 
     ``support`` (nbody, 6) is the wrench the engine adds to ``xfrc_applied`` every step (the
-    weight of the sleeping fragments, carried).
+    weight of the sleeping fragments, carried). ``n_resleep`` counts the fragments a release put
+    back to sleep, ``max_resleep_speed`` the fastest joint speed [rad/s or m/s] it stopped.
     """
 
     def __init__(self, built: Built, model: mujoco.MjModel, data: mujoco.MjData, ahead_m: float):
         self.model = model
         self.ahead_m = ahead_m
+        self.profile = built.profile
         mujoco.mj_kinematics(model, data)
         bodies = built.frag_body.reshape(-1)
         self.body = bodies
@@ -98,6 +110,8 @@ class LaidQuilt:
         self.support = np.zeros((model.nbody, 6))
         self.asleep = np.zeros(len(bodies), dtype=bool)
         self.n_at_start = 0
+        self.n_resleep = 0
+        self.max_resleep_speed = 0.0
         self.xipos0 = data.xipos[bodies].copy()
         self.max_creep_m = 0.0
 
@@ -118,12 +132,33 @@ class LaidQuilt:
         self.n_at_start = self.n_asleep
         self.xipos0 = self.data.xipos[self.body].copy()
 
-    def update(self, u_roll_m: float) -> bool:
-        """Wake the sleepers the roll (at ``u_roll_m``, the end farthest up) has come near; True if any."""
+    def update(self, u_roll_m: float, release: bool = False) -> bool:
+        """Wake the sleepers the roll (at ``u_roll_m``, the end farthest up) has come near and,
+        once the drive has reversed (``release``), put to sleep the fragments laid back far
+        enough behind it; True if any changed."""
         wake = np.flatnonzero(self.asleep & (self.u_m >= u_roll_m - self.ahead_m))
         for k in wake:
             self._set(k, False)
-        return len(wake) > 0
+        changed = len(wake) > 0
+        if release:
+            awake = np.flatnonzero(~self.asleep)
+            if len(awake):
+                xipos = self.data.xipos[self.body[awake]]
+                u_now, _ = self.profile.project(xipos[:, 1:])
+                far = u_now < u_roll_m - (1.0 + RESLEEP_MARGIN) * self.ahead_m
+                for k, u, x in zip(awake[far], u_now[far], xipos[far]):
+                    self._set(k, True)
+                    # held still, as at the start: without it the 2 m quilt's release diverged
+                    # (a bad acceleration at the ridge joint) as its second fragment re-slept,
+                    # though the joints it stops move at most 1.5e-5 rad/s (measured)
+                    dofs = self.dofs[k]
+                    self.max_resleep_speed = max(self.max_resleep_speed, float(np.abs(self.data.qvel[dofs]).max()))
+                    self.data.qvel[dofs] = 0.0
+                    self.u_m[k] = u  # where it sleeps now: the wake test reads it
+                    self.xipos0[k] = x  # and its creep is measured from here
+                self.n_resleep += int(far.sum())
+                changed = changed or bool(far.any())
+        return changed
 
     def track_creep(self) -> None:
         """Update :attr:`max_creep_m`, the largest drift [m] of a sleeping fragment's centre of mass

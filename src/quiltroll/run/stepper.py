@@ -5,7 +5,8 @@ synchronisation correction of the double layout), ``mj_step1`` (positions, veloc
 contacts' spring rates and the lateral bushing wrenches in numpy written to ``xfrc_applied``,
 ``mj_step2`` (forces, constraint solve, integration), and every
 :data:`quiltroll.sleeping.CHECK_PERIOD_S` the sleepers' check (waking those the roll has come
-near), on a cadence of its own, not the record's. It accumulates the drive torque over the
+near, and in a release putting the quilt laid back behind it to sleep again), on a cadence of
+its own, not the record's. It accumulates the drive torque over the
 record interval, the drive's work and, with an energy ledger, the energy booked per step.
 """
 
@@ -127,8 +128,9 @@ class Stepper:
         return side_tq
 
     def wake_near(self, u_roll_m: float) -> None:
-        """Wake the sleepers the roll (at ``u_roll_m``, its end farthest up the roof) has come near."""
+        """Wake the sleepers the roll (at ``u_roll_m``, its end farthest up the roof) has come near
+        and, in a release (the drive reversed), put the quilt laid back far behind it to sleep."""
         if self.laid is not None:
             self.laid.track_creep()
-            if self.laid.update(u_roll_m):
+            if self.laid.update(u_roll_m, release=self.prog.t_rev is not None):
                 self.d.xfrc_applied[:] = self.laid.support
