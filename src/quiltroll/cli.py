@@ -341,7 +341,7 @@ def _run(args, stop, on_progress=None) -> int:
             console.print(f"[yellow]warning:[/] {w}")
     every_s = args.checkpoint_every or every_s
     saver = checkpoint.Checkpointer(out, every_s) if every_s else None
-    side = _Companion(sc, args.duration) if getattr(args, "grid_error", False) else None
+    side = grid_error.Companion(sc, args.duration) if getattr(args, "grid_error", False) else None
     with Progress(TextColumn("[bold]roll-up"), BarColumn(), TextColumn("{task.fields[t]:.1f} s sim"),
                   TimeElapsedColumn(), TimeRemainingColumn(), console=console,
                   disable=args.quiet or not console.is_terminal) as bar:
@@ -389,57 +389,6 @@ def _run(args, stop, on_progress=None) -> int:
         console.print(f"interrupted by {stop.requested.name} at t = {s['sim_s']:.2f} s simulated; "
                       f"the results up to then are in {out}{resume}")
     return stop.exit_code  # 0, or 130 / 143 after a signal (also one that came while writing)
-
-
-class _Companion:
-    """The run's companion on half the rows (:mod:`quiltroll.grid_error`), in a worker process of
-    its own beside the run."""
-
-    def __init__(self, sc, duration_s):
-        from quiltroll import grid_error
-        from quiltroll.pool import CasePool
-
-        self.sc, self.coarse = sc, grid_error.companion(sc)
-        self.pool = self.future = None
-        if self.coarse is not None:
-            self.pool = CasePool(1)
-            self.event = self.pool.event()
-            self.future = self.pool.submit(grid_error.run_companion, self.coarse, duration_s, self.event)
-
-    def close(self) -> None:
-        """Stop the companion at its next record and its worker."""
-        if self.future is not None:
-            self.event.set()
-            self.pool.shutdown()
-
-    def result(self, summary: dict, stop) -> dict:
-        """The grid error of the run of ``summary``, once the companion has ended (it is stopped
-        and none is given if the run did not end as it should, or ``stop`` turns true)."""
-        from concurrent.futures import TimeoutError as FutureTimeout
-
-        from quiltroll import grid_error
-
-        if self.future is None:
-            return grid_error.unavailable(f"the run has fewer than {grid_error.MIN_ROWS} rows")
-        try:
-            while True:
-                if stop() or not summary["stable"] or summary["stop_reason"] == "interrupted":
-                    self.event.set()
-                try:
-                    coarse = self.future.result(timeout=0.5)
-                    break
-                except FutureTimeout:
-                    continue
-        except Exception as exc:  # noqa: BLE001 -- the run's results stand; say why there is no error bar
-            return grid_error.unavailable(f"the companion run failed: {type(exc).__name__}: {exc}")
-        finally:
-            self.pool.shutdown()
-        if not summary["stable"] or summary["stop_reason"] == "interrupted":
-            return grid_error.unavailable(f"the run ended {summary['stop_reason']}")
-        if not coarse["stable"] or coarse["stop_reason"] == "interrupted":
-            return grid_error.unavailable(f"the companion run on {self.coarse.n_rows} rows ended "
-                                          f"{coarse['stop_reason']}")
-        return grid_error.estimate(summary, coarse, self.sc.n_rows, self.coarse.n_rows)
 
 
 def _cmd_study(args) -> int:

@@ -81,3 +81,52 @@ def run_companion(sc: Scenario, duration_s: float | None, stop_event) -> dict:
         return os.getppid() != parent or polled()
 
     return engine.simulate(sc, duration_s=duration_s, should_stop=should_stop).summary
+
+
+class Companion:
+    """A run's companion on half the rows (:func:`companion`), started in a worker process of its
+    own beside the run (``quiltroll run``); :meth:`result` waits for it and gives the run's grid
+    error, :meth:`close` stops it."""
+
+    def __init__(self, sc: Scenario, duration_s: float | None):
+        from quiltroll.pool import CasePool
+
+        self.sc, self.coarse = sc, companion(sc)
+        self.pool = self.future = None
+        if self.coarse is not None:
+            self.pool = CasePool(1)
+            self.event = self.pool.event()
+            self.future = self.pool.submit(run_companion, self.coarse, duration_s, self.event)
+
+    def close(self) -> None:
+        """Stop the companion at its next record and its worker."""
+        if self.future is not None:
+            self.event.set()
+            self.pool.shutdown()
+
+    def result(self, summary: dict, stop) -> dict:
+        """The grid error of the run of ``summary``, once the companion has ended (it is stopped
+        and none is given if the run did not end as it should, or ``stop`` turns true)."""
+        from concurrent.futures import TimeoutError as FutureTimeout
+
+        if self.future is None:
+            return unavailable(f"the run has fewer than {MIN_ROWS} rows")
+        try:
+            while True:
+                if stop() or not summary["stable"] or summary["stop_reason"] == "interrupted":
+                    self.event.set()
+                try:
+                    coarse = self.future.result(timeout=0.5)
+                    break
+                except FutureTimeout:
+                    continue
+        except Exception as exc:  # noqa: BLE001 -- the run's results stand; say why there is no error bar
+            return unavailable(f"the companion run failed: {type(exc).__name__}: {exc}")
+        finally:
+            self.pool.shutdown()
+        if not summary["stable"] or summary["stop_reason"] == "interrupted":
+            return unavailable(f"the run ended {summary['stop_reason']}")
+        if not coarse["stable"] or coarse["stop_reason"] == "interrupted":
+            return unavailable(f"the companion run on {self.coarse.n_rows} rows ended "
+                                          f"{coarse['stop_reason']}")
+        return estimate(summary, coarse, self.sc.n_rows, self.coarse.n_rows)
