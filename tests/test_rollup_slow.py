@@ -9,8 +9,9 @@ pytestmark = pytest.mark.slow
 
 
 def test_default_3d_rollup_is_stable_and_matches_reduced_model():
-    # the paper's setup, 35 x 10 fragments, to the end of the roll-up
-    sc = presets.default()
+    # the paper's setup, 35 x 10 fragments, to the end of the roll-up (the default's grid until
+    # issue 24: examples/paper_grid.toml)
+    sc = presets.default().replace(quilt={"rows": 35, "row_grading": "uniform", "grid": "full"})
     full = engine.simulate(sc)
     s = full.summary
     assert s["stable"] and s["stop_reason"] == "wound"
@@ -43,7 +44,8 @@ def test_full_rollup_converges_towards_theory():
     # and the ripple grows instead (2.29 -> 2.98 N m): the theory does not describe that.
     ratios, ripple = {}, {}
     for rows in (35, 70, 130):
-        sc = presets.default().replace(quilt={"length_m": 2.0, "columns": 1, "rows": rows, "bending_stiffness_Nm": 0.0},
+        sc = presets.default().replace(quilt={"length_m": 2.0, "columns": 1, "rows": rows, "row_grading": "uniform",
+                                              "bending_stiffness_Nm": 0.0},
                                        greenhouse={"apron_m": 0.0})
         res = engine.simulate(sc)
         assert res.summary["stable"] and res.summary["stop_reason"] == "wound"
