@@ -29,6 +29,13 @@ the roll to sleep again: a fragment whose centre lies more than ``ahead_m`` (plu
 issue 24 a release never did, and the whole quilt stayed awake while it unwound). By then it has
 lain still for the ``ahead_m / (omega r)`` the roll took to move that far (over ``2 / omega``,
 7 s at 16.8 deg/s).
+
+The lock creeps under the torque on it, which grows with the quilt: on the 60 m template (a
+reduced column 60 m wide) the tension that the laid quilt passes to the sleepers, ridge-wards,
+straightens their chain, which sinks into the convex roof (no contacts: nothing pushes back).
+Measured in its dry roll-up and release: 3.1 mm in the roll-up, 12 mm by the end of the release,
+half-way down the roof; the release's torques stay within 0.3 % of the awake release's
+(bench/NOTES.md).
 """
 
 from __future__ import annotations
@@ -141,7 +148,10 @@ class LaidQuilt:
             self._set(k, False)
         changed = len(wake) > 0
         if release:
-            awake = np.flatnonzero(~self.asleep)
+            # candidates: the awake fragments whose last known place (where they slept, or the
+            # start) is beyond the wake distance; where each lies now decides (a projection on the
+            # roof costs 57 us a fragment on the templates' 4000 segments, 1.6 ms a step for all)
+            awake = np.flatnonzero(~self.asleep & (self.u_m < u_roll_m - self.ahead_m))
             if len(awake):
                 xipos = self.data.xipos[self.body[awake]]
                 u_now, _ = self.profile.project(xipos[:, 1:])
@@ -149,8 +159,10 @@ class LaidQuilt:
                 for k, u, x in zip(awake[far], u_now[far], xipos[far]):
                     self._set(k, True)
                     # held still, as at the start: without it the 2 m quilt's release diverged
-                    # (a bad acceleration at the ridge joint) as its second fragment re-slept,
-                    # though the joints it stops move at most 1.5e-5 rad/s (measured)
+                    # (a bad acceleration at the ridge joint) as its second fragment re-slept;
+                    # the joints it stops move little (measured: at most 1.5e-5 rad/s on the
+                    # 2 m quilt, 0.31 rad/s on the 60 m template, 1.5 cm/s at the end of a 5 cm
+                    # fragment lying on the roof; what moves them there was not looked into)
                     dofs = self.dofs[k]
                     self.max_resleep_speed = max(self.max_resleep_speed, float(np.abs(self.data.qvel[dofs]).max()))
                     self.data.qvel[dofs] = 0.0
