@@ -9,10 +9,10 @@ The estimated error of the run's figure ``f_N`` is the change from the companion
 
 which bounds the error ``|f_N - f_\\infty|`` wherever the figure converges monotonically at first
 order or faster: with ``f_N - f_\\infty ~ C h^p``, ``p >= 1``, the error is
-``|f_N - f_{N/2}| / (2^p - 1) <= e``. The convergence tables (README) show the mean and the 1 s
-peak converging at about second order on graded rows (the change falling 2.9-3.5x per doubling),
-so ``e`` is a conservative estimate there; the raw peak does not converge and its ``e`` bounds
-nothing. The companion runs in a worker process of its own, beside the run (``quiltroll run``,
+``|f_N - f_{N/2}| / (2^p - 1) <= e``. In the convergence tables (README) the mean's change falls
+2-4x per doubling of graded rows, the 1 s peak's 1.2-10x (case 4's 1 s peak barely: a second-order
+estimate, ``e / 3``, would have missed its next change), and every 70-row ``e`` bracketed the change
+to 130-140 rows; the raw peak does not converge and its ``e`` bounds nothing. The companion runs in a worker process of its own, beside the run (``quiltroll run``,
 :mod:`quiltroll.cli`), and costs about a quarter of the run on graded rows.
 """
 
