@@ -10,7 +10,7 @@ The estimated error of the run's figure ``f_N`` is the change from the companion
 which bounds the error ``|f_N - f_\\infty|`` wherever the figure converges monotonically at first
 order or faster: with ``f_N - f_\\infty ~ C h^p``, ``p >= 1``, the error is
 ``|f_N - f_{N/2}| / (2^p - 1) <= e``. In the convergence tables (README) the mean's change falls
-2-4x per doubling of graded rows, the 1 s peak's 1.2-10x (case 4's 1 s peak barely: a second-order
+2-4.5x per doubling of graded rows, the 1 s peak's 1.2-10x (case 4's 1 s peak barely: a second-order
 estimate, ``e / 3``, would have missed its next change), and every 70-row ``e`` bracketed the change
 to 130-140 rows; the raw peak does not converge and its ``e`` bounds nothing. The companion runs in a worker process of its own, beside the run (``quiltroll run``,
 :mod:`quiltroll.cli`), and costs about a quarter of the run on graded rows.
