@@ -1,13 +1,7 @@
 """Compressible quilt layers: each contact of a fragment is a spring of the felt's compression.
 
-The felt stiffens as it is pressed (fibre fill: thickness ``T = a P^-b``, notes section 3). With
-the strain ``eps`` of a layer measured from its free thickness, the pressure is
-
-.. math:: P(\\varepsilon) = P_0 \\left[(1 - \\varepsilon)^{-1/b} - 1\\right], \\qquad P_0 = b E_c
-
-whose tangent at ``eps = 0`` is ``E_c`` (``quilt.compression_modulus_Pa``) and which follows the
-power law once ``P >> P0`` (``b``: ``quilt.compression_exponent``). Each contact uses the secant
-``P(eps) / eps`` at its current depth.
+The felt stiffens as it is pressed (:mod:`quiltroll.felt_law`). Each contact uses the secant
+``P(eps) / eps`` of that law at its current depth.
 
 MuJoCo's soft contacts are mass-normalised: with one ``solref`` a light fragment is pressed in
 deeper than a heavy one by the same load, so short rows sank into the roof and the roll (15 mm at
@@ -33,6 +27,8 @@ from __future__ import annotations
 
 import mujoco
 import numpy as np
+
+from quiltroll.felt_law import secant_ratio
 
 IMPEDANCE = 0.9
 """Constant impedance ``d`` of the felt contacts (MuJoCo's default ramps 0.9 -> 0.95)."""
@@ -92,12 +88,6 @@ class FeltContacts:
         mujoco.mj_makeConstraint(model, data)
         mujoco.mj_projectConstraint(model, data)
         mujoco.mj_referenceConstraint(model, data)
-
-
-def secant_ratio(strain, exponent: float):
-    """Secant modulus ``P(eps) / eps`` over ``E_c`` of the stiffening felt (1 at ``eps -> 0``)."""
-    eps = np.clip(np.asarray(strain, dtype=float), 1e-9, 0.95)
-    return exponent * ((1.0 - eps) ** (-1.0 / exponent) - 1.0) / eps
 
 
 def face_compliance(model: mujoco.MjModel, frag_geoms: np.ndarray, modulus_Pa: float) -> tuple[np.ndarray, np.ndarray]:

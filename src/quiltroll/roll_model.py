@@ -1,0 +1,429 @@
+"""The semi-analytic roll: a roll-up and release integrated along the roof, with the layer's step and
+the felt (issue 25). Plain numpy, no MuJoCo: a second method for the drive torque, converged by
+construction, in well under a second.
+
+docs/roll_model.md derives every term and states its assumptions. In short, at drive angle
+``theta`` [rad] (the roll turned from the start) the drive torque [N m] that turns the roll
+quasi-statically is the sum of
+
+- ``lift``: ``W sin(a) r``, the weight ``W`` [N] of shaft, hung frames and wound quilt carried up
+  the slope ``a`` as the roll travels ``r`` [m] per radian (``r``: the midline radius of the layer
+  being wound, :func:`compressed_layers`); plus the frames it tows on rails, ``G_t sin(a) r``;
+- ``rolling``: ``k W cos(a) r``, Eq. 13's rolling resistance;
+- ``bending``: ``D L / (2 r)``, the quilt bent onto the roll (docs/paper.md, item 13);
+- ``pickup``: ``rho L g cos(a) r^2``, the quilt lifted from the roof to the axis (item 14);
+- ``curvature``: ``W sin(a) kappa Y r``, the axis riding on a wider arc than the contact on a
+  convex roof of curvature ``kappa`` [1/m], ``Y`` [m] the axis's height above the roof (item 14);
+- ``step``: ``N x_c``, the support ``N = W cos(a)`` sitting ``x_c`` [m] ahead of the axis while
+  the roll climbs the step that the quilt's start makes once per turn (:func:`support`). Over a
+  turn it does the work ``N h`` of lifting the axis by the layer's thickness; without the step
+  (``step = False``) that work is spread evenly, ``N h / (2 pi)``.
+
+With ``h -> 0``, ``D = 0`` and no lifts (``lifts = False``: no pickup, no curvature) this is Eq. 13.
+A release runs the same path back: the conservative terms are the same functions of the state,
+the rolling resistance changes sign (it then helps the drive hold the roll).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from quiltroll import felt_law, theory
+from quiltroll.result import PEAK_WINDOW_S, smoothed
+
+G = theory.G_M_S2
+
+POINTS_PER_TURN = 720
+"""Drive angles per turn of the roll [-] (0.5 deg): the 1 s peak moves by under 0.1 % when doubled
+(tests/test_roll_model.py)."""
+
+NEWTON_STEPS = 12
+"""Newton steps of :func:`support`'s axis height (the carried load then matches to ~1e-12)."""
+
+SUPPORT_POINTS = 241
+"""Points across the contact patch of :func:`support` (the patch and the step's ramp)."""
+
+COMPONENTS = ("lift", "rolling", "bending", "pickup", "curvature", "step")
+"""The torque's terms, each a channel ``torque_<name>_Nm``."""
+
+
+@dataclass(frozen=True)
+class RollInputs:
+    """What the semi-analytic roll needs (SI; :meth:`from_scenario`).
+
+    ``width_m`` quilt width along the shaft L [m]; ``quilt_length_m`` [m]; ``thickness_m`` free
+    thickness of a layer h [m]; ``areal_density_kg_m2`` rho [kg/m^2]; ``shaft_mass_kg`` shaft plus
+    what hangs on it [kg]; ``shaft_radius_m`` r0 [m]; ``towed_mass_kg`` frames towed on rails [kg];
+    ``rolling_resistance_k`` k [-]; ``bending_rigidity_Nm`` D per width [N m];
+    ``compression_modulus_Pa`` E_c [Pa] (``math.inf``: a rigid quilt); ``compression_exponent``
+    b [-]; ``draping_length_m`` the length over which the layer covering the step bridges it [m]
+    (None: :func:`draping_length_m`); ``speed_rad_s`` drive speed [rad/s]; ``start_s`` time of
+    the start (half the speed ramp) [s]; ``stop_margin_m`` quilt left unwound [m]; ``lifts``
+    whether the pickup and curvature lifts count; ``step`` whether the layer's step is climbed
+    once per turn (else its work is spread evenly)."""
+
+    width_m: float
+    quilt_length_m: float
+    thickness_m: float
+    areal_density_kg_m2: float
+    shaft_mass_kg: float
+    shaft_radius_m: float
+    rolling_resistance_k: float
+    bending_rigidity_Nm: float
+    compression_modulus_Pa: float
+    compression_exponent: float
+    speed_rad_s: float
+    towed_mass_kg: float = 0.0
+    draping_length_m: float | None = None
+    start_s: float = 0.0
+    stop_margin_m: float = 0.0
+    lifts: bool = True
+    step: bool = True
+
+    @classmethod
+    def from_scenario(cls, sc, **overrides) -> RollInputs:
+        """The inputs of scenario ``sc``: Eq. 13's (:func:`quiltroll.theory.scenario_parameters`)
+        plus the felt's. ``compression_modulus_Pa = 0`` (MuJoCo's contacts) is a rigid quilt."""
+        from quiltroll.drive import RAMP_S
+
+        p = theory.scenario_parameters(sc)
+        q = sc.quilt
+        ec = q.compression_modulus_Pa if q.compression_modulus_Pa > 0 else math.inf
+        fields = dict(width_m=p["width_m"], quilt_length_m=q.length_m, thickness_m=p["thickness_m"],
+                      areal_density_kg_m2=p["areal_density_kg_m2"], shaft_mass_kg=p["shaft_mass_kg"],
+                      shaft_radius_m=p["shaft_radius_m"], towed_mass_kg=p["towed_mass_kg"],
+                      rolling_resistance_k=sc.theory.rolling_resistance_k,
+                      bending_rigidity_Nm=q.bending_rigidity_Nm, compression_modulus_Pa=ec,
+                      compression_exponent=q.compression_exponent,
+                      speed_rad_s=math.radians(sc.drive.speed_deg_s), start_s=0.5 * RAMP_S,
+                      stop_margin_m=sc.numerics.stop_margin_m)
+        return cls(**(fields | overrides))
+
+    def rigid(self) -> RollInputs:
+        """The same quilt with a rigid felt and a sharp step (``E_c -> inf``, ``L -> 0``)."""
+        return replace(self, compression_modulus_Pa=math.inf, draping_length_m=0.0)
+
+
+def draping_length_m(bending_rigidity_Nm: float, thickness_m, modulus_Pa: float, step_m, pressure_Pa):
+    """Length [m] over which the layer wound over the step bridges it: the longer of two.
+
+    - On the felt: the layer is a plate of rigidity ``D`` on the layer beneath, a Winkler
+      foundation of stiffness ``E_c / h`` per area; its deflection dies out over
+      ``pi / beta = pi (4 D h / E_c)^(1/4)`` (Hetenyi's beam on elastic foundation).
+    - Lifted off: a plate pressed by ``p`` onto a base and lifted by ``s`` at one point leaves
+      the base over ``(24 D s / p)^(1/4)`` (``p a / 2`` lifts it; moment-area:
+      ``s = p a^4 / (24 D)``), whatever the base's stiffness.
+    ``pressure_Pa`` is the contact pressure under the roll that presses the layer down."""
+    d = bending_rigidity_Nm
+    on_felt = math.pi * (4.0 * d * np.asarray(thickness_m) / modulus_Pa) ** 0.25 if math.isfinite(modulus_Pa) else 0.0
+    p = np.asarray(pressure_Pa, dtype=float)
+    lifted = np.where(p > 0, (24.0 * d * np.asarray(step_m) / np.where(p > 0, p, 1.0)) ** 0.25, 0.0)
+    return np.maximum(on_felt, lifted)
+
+
+def rigid_step_lever_m(radius_m, step_m):
+    """How far ahead of the axis [m] a rigid roll of radius ``R`` first touches the corner of a
+    step ``h`` higher than its bottom: ``sqrt((R + h)^2 - R^2) = sqrt(2 R h + h^2)``."""
+    return np.sqrt(2.0 * radius_m * step_m + step_m**2)
+
+
+def layer_pressure_Pa(inner_weight_N: float, radius_m: float, width_m: float) -> float:
+    """Mean pressure [Pa] on a layer at ``radius_m`` that carries the weight inside it (shaft and
+    inner layers) down to the roof: a pin in a bore, pressure ``p0 cos(phi)`` over the lower half
+    with ``p0 = 2 W / (pi r L)``, averaged over the whole turn, ``2 W / (pi^2 r L)``."""
+    return 2.0 * inner_weight_N / (math.pi**2 * radius_m * width_m)
+
+
+def compressed_layers(inp: RollInputs, turns: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The compressed spiral, layer by layer: for turns ``n = 0 .. turns-1`` the radius ``R_n`` [m] of
+    the surface layer ``n`` is wound onto, its thickness ``h_n`` [m] under :func:`layer_pressure_Pa`
+    (the felt law, :func:`quiltroll.felt_law.strain`) and the quilt wound before it ``S_n`` [m].
+    A turn winds ``2 pi (R_n + h_n / 2)`` of quilt (its midline). A rigid quilt keeps ``h``."""
+    r = np.empty(turns + 1)
+    h = np.empty(turns)
+    s = np.empty(turns + 1)
+    r[0], s[0] = inp.shaft_radius_m, 0.0
+    for n in range(turns):
+        if math.isfinite(inp.compression_modulus_Pa):
+            inner = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * s[n]) * G
+            p = layer_pressure_Pa(inner, r[n] + 0.5 * inp.thickness_m, inp.width_m)
+            eps = felt_law.strain(p, inp.compression_modulus_Pa, inp.compression_exponent)
+            h[n] = inp.thickness_m * (1.0 - float(eps))
+        else:
+            h[n] = inp.thickness_m
+        r[n + 1] = r[n] + h[n]
+        s[n + 1] = s[n] + 2.0 * math.pi * (r[n] + 0.5 * h[n])
+    return r[:-1], h, s[:-1]
+
+
+def _ramp(x):
+    """Smooth step 0 -> 1 over ``x`` in (-1/2, 1/2) (a half sine); a sharp one at ``x = 0`` for L = 0."""
+    return np.where(x <= -0.5, 0.0, np.where(x >= 0.5, 1.0, 0.5 * (1.0 + np.sin(np.pi * np.clip(x, -0.5, 0.5)))))
+
+
+def _surface(psi, radius_m, step_m, step_psi, prev_m, prev_psi, drape_m):
+    """Radius [m] of the roll's surface at angle ``psi`` ahead of its bottom: ``R`` between the
+    last step (``prev_psi``, behind, ``prev_m`` lower before it) and the next (``step_psi``, ahead,
+    ``step_m`` higher after it), each bridged over ``drape_m``."""
+    if np.all(drape_m == 0.0):
+        up = (psi >= step_psi).astype(float)
+        down = (psi < prev_psi).astype(float)
+    else:
+        up = _ramp(radius_m * (psi - step_psi) / drape_m)
+        down = 1.0 - _ramp(radius_m * (psi - prev_psi) / drape_m)
+    return radius_m + step_m * up - prev_m * down
+
+
+def support(radius_m, step_m, step_psi, prev_m, prev_psi, drape_m, load_N_m, foundation_m, modulus_Pa: float,
+            exponent: float, points: int = SUPPORT_POINTS) -> dict[str, np.ndarray]:
+    """Where the roof carries the roll (arrays of equal shape, one value per state).
+
+    The roll's surface (:func:`_surface`) is pressed onto a felt foundation of free thickness
+    ``foundation_m`` [m] (the layer being wound and the roll's outer layer) that pushes back with
+    the felt law's pressure at the local strain (a Winkler bed, as in hydroelastic contact).
+    The axis sinks until the pressure, integrated across the patch, carries ``load_N_m`` [N per
+    metre of width]. A rigid felt (``modulus_Pa = inf``) carries it at the surface's lowest point.
+    Returns ``x_c_m`` (centroid of the support ahead of the axis), ``half_width_m`` (half the
+    patch's length along the roof), ``sinkage_m`` (the deepest compression) and ``rise_m`` (the
+    axis's height above the foundation's free surface)."""
+    shape = np.broadcast(radius_m, step_m, step_psi, prev_m, prev_psi, drape_m, load_N_m, foundation_m).shape
+    a = [np.broadcast_to(np.asarray(v, dtype=float), shape).reshape(-1, 1)
+         for v in (radius_m, step_m, step_psi, prev_m, prev_psi, drape_m, load_N_m, foundation_m)]
+    r, hs, ps, hp, pp, dr, load, tf = a
+    # how deep the axis sinks, at most: a linear bed (the felt stiffens) under a parabola,
+    # load = (E_c / t_f) (4/3) e sqrt(2 R e)
+    if math.isfinite(modulus_Pa):
+        deep = np.minimum((0.75 * load * tf / (modulus_Pa * np.sqrt(2.0 * r))) ** (2.0 / 3.0), felt_law.MAX_STRAIN * tf)
+    else:
+        deep = 0.0
+    reach = (np.sqrt(2.0 * r * (deep + hs + hp)) + dr) / r
+    span = np.minimum(np.pi / 2, 1.2 * reach)
+    u = np.linspace(-1.0, 1.0, points)[None, :]
+    psi = span * u
+    if not math.isfinite(modulus_Pa):
+        # the lowest point, the step's corner included exactly
+        psi = np.concatenate([psi, np.clip(ps, -span, span), np.clip(pp, -span, span)], axis=1)
+    surf = _surface(psi, r, hs, ps, hp, pp, dr)
+    low = surf * np.cos(psi)            # depth of the surface below the axis
+    xi = surf * np.sin(psi)             # its distance ahead of the axis
+    top = low.max(axis=1, keepdims=True)
+    if not math.isfinite(modulus_Pa):
+        j = np.argmax(low - 1e-15 * np.abs(psi), axis=1)[:, None]
+        x_c = np.take_along_axis(xi, j, axis=1)
+        zero = np.zeros_like(x_c)
+        return {k: v.reshape(shape) for k, v in
+                {"x_c_m": x_c, "half_width_m": zero, "sinkage_m": zero, "rise_m": top}.items()}
+    dxi = np.gradient(xi, axis=1)
+
+    def carried(y):
+        eps = np.clip((low - y) / tf, 0.0, felt_law.MAX_STRAIN)
+        p = felt_law.pressure_Pa(eps, modulus_Pa, exponent)
+        # dP/d(eps) = E_c (1 - eps)^(-1/b - 1), where pressed
+        slope = np.where(eps > 0, modulus_Pa * (1.0 - eps) ** (-1.0 / exponent - 1.0), 0.0)
+        return p, (p * dxi).sum(axis=1, keepdims=True), -(slope * dxi).sum(axis=1, keepdims=True) / tf
+
+    # Newton's method on the axis height, kept inside a shrinking bracket (bisection where it leaves it)
+    hi, lo = top.copy(), top - felt_law.MAX_STRAIN * tf
+    y = top - np.minimum(deep, 0.5 * tf)   # the linear bed's sinkage: Newton starts near the answer
+    for _ in range(NEWTON_STEPS):
+        _, f, df = carried(y)
+        over = f > load
+        lo = np.where(over, y, lo)
+        hi = np.where(over, hi, y)
+        step = np.where(df < 0, (f - load) / np.where(df < 0, df, -1.0), 0.0)
+        nxt = y - step
+        y = np.where((nxt > lo) & (nxt < hi) & (df < 0), nxt, 0.5 * (lo + hi))
+    p, f, _ = carried(y)
+    x_c = (p * xi * dxi).sum(axis=1, keepdims=True) / np.maximum(f, 1e-300)
+    pressed = p > 0
+    half = 0.5 * (np.where(pressed, xi, -np.inf).max(axis=1, keepdims=True)
+                  - np.where(pressed, xi, np.inf).min(axis=1, keepdims=True))
+    return {k: v.reshape(shape) for k, v in
+            {"x_c_m": x_c, "half_width_m": np.where(np.isfinite(half), half, 0.0), "sinkage_m": top - y,
+             "rise_m": y}.items()}
+
+
+def _curvature(profile, u_m: np.ndarray) -> np.ndarray:
+    """Curvature ``d(slope)/du`` [1/m] of the roof at arc positions ``u_m`` (convex: > 0; 0 on the
+    apron; the foot's kink is left out, as Eq. 13 leaves it)."""
+    du = 1e-3
+    k = (profile.slope_rad(u_m + du) - profile.slope_rad(u_m - du)) / (2 * du)
+    on_roof = (u_m - du >= 0) & (u_m + du <= profile.roof_length_m)
+    return np.where(on_roof, k, 0.0)
+
+
+def layer_drapes(inp: RollInputs, radius_m: np.ndarray, thickness_m: np.ndarray, wound_m: np.ndarray) -> np.ndarray:
+    """Draping length [m] of the layer wound over the step in each turn (:func:`draping_length_m`),
+    pressed down by the mean contact pressure of the roll's weight as it is at that turn (on level
+    ground) across its patch (:func:`support`); ``inp.draping_length_m`` where given."""
+    if inp.draping_length_m is not None:
+        return np.full_like(radius_m, float(inp.draping_length_m))
+    load = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * wound_m) * G / inp.width_m
+    prev = np.concatenate([[0.0], thickness_m[:-1]])
+    flat = support(radius_m, 0.0, 1.0, 0.0, -1.0, 0.0, load, thickness_m + prev, inp.compression_modulus_Pa,
+                   inp.compression_exponent)
+    # a rigid felt: the patch of a layer pressed flat, sqrt(8 R h) (a chord of depth h)
+    patch = np.where(flat["half_width_m"] > 0, 2 * flat["half_width_m"], np.sqrt(8 * radius_m * thickness_m))
+    return draping_length_m(inp.bending_rigidity_Nm, thickness_m, inp.compression_modulus_Pa, thickness_m,
+                            load / patch)
+
+
+def midline_radius_m(inp: RollInputs, theta, turns: tuple | None = None) -> np.ndarray:
+    """Radius [m] of the midline of the layer being wound at drive angle ``theta`` [rad]: on the
+    surface at the roll's bottom, which steps up by a layer at whole turns over its draping length
+    (``inp.step``), or grows evenly (the smooth spiral, without the step). ``turns``: the layers
+    ``(R_n, h_n, S_n, L_n)`` if known."""
+    theta = np.asarray(theta, dtype=float)
+    r_n, h_n, _, d_n = turns or _layers(inp, theta)
+    n = np.clip((theta // (2 * math.pi)).astype(int), 0, len(r_n) - 1)
+    h = h_n[n]
+    if not inp.step:
+        return r_n[n] + h * (theta / (2 * math.pi) - n)
+    h_prev = np.where(n > 0, h_n[np.maximum(n - 1, 0)], 0.0)
+    step_psi = 2 * math.pi * (n + 1) - theta
+    bottom = _surface(np.zeros_like(theta), r_n[n], h, step_psi, h_prev, step_psi - 2 * math.pi, d_n[n])
+    return bottom + 0.5 * h
+
+
+def _layers(inp: RollInputs, theta) -> tuple:
+    turns = int(np.max(theta, initial=0.0) // (2 * math.pi)) + 2
+    r_n, h_n, s_n = compressed_layers(inp, turns)
+    return r_n, h_n, s_n, layer_drapes(inp, r_n, h_n, s_n)
+
+
+def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0) -> dict[str, np.ndarray]:
+    """The torque's terms [N m] (:data:`COMPONENTS`) and the roll's figures at given states: drive
+    angle ``theta`` [rad] (the step passes the bottom at whole turns), quilt wound ``rolled_m``
+    [m], slope ``slope_rad`` and curvature ``curvature_1_m`` [1/m] of the roof at the contact.
+    Used on the model's own path (:func:`roll_up`) and on a simulation's records."""
+    theta = np.asarray(theta, dtype=float)
+    rolled = np.maximum(np.asarray(rolled_m, dtype=float), 0.0)
+    a = np.broadcast_to(np.asarray(slope_rad, dtype=float), theta.shape)
+    kappa = np.asarray(curvature_1_m, dtype=float)
+    turns = _layers(inp, theta)
+    r_n, h_n, _, d_n = turns
+    n = np.clip((theta // (2 * math.pi)).astype(int), 0, len(r_n) - 1)
+    r_surf, h, drape = r_n[n], h_n[n], d_n[n]
+    h_prev = np.where(n > 0, h_n[np.maximum(n - 1, 0)], 0.0)
+    weight = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * rolled) * G
+    normal = weight * np.cos(a)
+    load = normal / inp.width_m
+    foundation = h + h_prev
+    ec, b = inp.compression_modulus_Pa, inp.compression_exponent
+    r = midline_radius_m(inp, theta, turns)
+    # the patch without the step (cheaply, for the channels), and with it where a step is within reach
+    flat = support(r_surf, 0.0, 1.0, 0.0, -1.0, 0.0, load, foundation, ec, b, points=61)
+    x_c = np.zeros_like(r)
+    half, sink = flat["half_width_m"].copy(), flat["sinkage_m"].copy()
+    if inp.step:
+        step_psi = 2 * math.pi * (n + 1) - theta
+        # ahead, the raised surface meets the bed where it is within the sinkage plus a step of
+        # it; behind, the lowered one only within the patch; each ramp reaches half a drape out
+        ahead = 1.1 * (np.sqrt(2.0 * r_surf * (sink + h)) + 0.5 * drape) / r_surf
+        behind = 1.1 * (half + 0.5 * drape) / r_surf + 1e-9
+        near = (step_psi < ahead) | (step_psi - 2 * math.pi > -behind)
+        if near.any():
+            sup = support(r_surf[near], h[near], step_psi[near], h_prev[near], step_psi[near] - 2 * math.pi, drape[near],
+                          load[near], foundation[near], ec, b)
+            x_c[near], half[near], sink[near] = sup["x_c_m"], sup["half_width_m"], sup["sinkage_m"]
+        step = normal * x_c
+    else:
+        step = normal * h / (2 * math.pi)
+    height = r + 0.5 * h  # axis above the roof
+    lifts = 1.0 if inp.lifts else 0.0
+    return {
+        "lift": (weight + inp.towed_mass_kg * G) * np.sin(a) * r,
+        "rolling": inp.rolling_resistance_k * normal * r,
+        "bending": inp.width_m * inp.bending_rigidity_Nm / (2.0 * r),
+        "pickup": lifts * inp.areal_density_kg_m2 * inp.width_m * G * np.cos(a) * r**2,
+        "curvature": lifts * weight * np.sin(a) * kappa * height * r,
+        "step": step,
+        "radius_m": r,
+        "drape_m": drape,
+        "half_width_m": half,
+        "sinkage_m": sink,
+        "normal_N": normal,
+    }
+
+
+def _path(inp: RollInputs, points_per_turn: int) -> tuple[np.ndarray, np.ndarray]:
+    """Drive angles [rad] of the roll-up and the quilt wound at each [m] (layer by layer, the step's
+    ramp included: the wound length is the integral of the midline radius)."""
+    end = inp.quilt_length_m - inp.stop_margin_m
+    turns = 4
+    while True:
+        _, _, s_n = compressed_layers(inp, turns)
+        if s_n[-1] > end:
+            break
+        turns *= 2
+    n_turn = int(np.searchsorted(s_n, end))  # turns needed, about
+    theta = np.linspace(0.0, 2 * math.pi * n_turn, n_turn * points_per_turn + 1)
+    return theta, end
+
+
+def roll_up(inp: RollInputs, profile, *, release: bool = False, points_per_turn: int = POINTS_PER_TURN
+            ) -> dict[str, np.ndarray]:
+    """Channels of a quasi-static roll-up (and, with ``release``, the release back down) along
+    ``profile`` (a :class:`quiltroll.geometry.RoofProfile`), like a simulation's: ``t_s``, ``phase``
+    (0 up, 1 down), ``torque_Nm`` (winding positive), ``rolled_length_m``, ``roll_radius_m``,
+    ``slope_deg``, ``shaft_angle_deg``, ``theory_torque_Nm`` (Eq. 13 at the same rolled length and
+    slope), the terms ``torque_<name>_Nm``, ``contact_half_width_m``, ``sinkage_m``, ``drape_m``.
+
+    The wound length is the integral of the midline radius (:func:`midline_radius_m`) over the
+    drive angle; the slope and curvature are the roof's where that much quilt has been wound."""
+    theta, end = _path(inp, points_per_turn)
+    r = midline_radius_m(inp, theta)
+    rolled = np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(theta))])
+    keep = rolled <= end + 1e-12
+    keep[int(np.argmax(~keep)) if (~keep).any() else len(keep) - 1] = True  # the first point past the end
+    theta, rolled = theta[keep], rolled[keep]
+    u = inp.quilt_length_m - rolled
+    slope = profile.slope_rad(u)
+    kappa = _curvature(profile, u)
+    terms = state_torques(inp, theta, rolled, slope, kappa)
+    up = sum(terms[c] for c in COMPONENTS)
+    eq13 = theory.drive_torque_Nm(rolled, slope, width_m=inp.width_m, areal_density_kg_m2=inp.areal_density_kg_m2,
+                                  shaft_mass_kg=inp.shaft_mass_kg, shaft_radius_m=inp.shaft_radius_m,
+                                  thickness_m=inp.thickness_m, k=inp.rolling_resistance_k,
+                                  towed_mass_kg=inp.towed_mass_kg)
+    t = inp.start_s + theta / inp.speed_rad_s
+    ch = {"t_s": t, "phase": np.zeros_like(t), "torque_Nm": up, "rolled_length_m": rolled,
+          "roll_radius_m": terms["radius_m"], "slope_deg": np.degrees(slope), "shaft_angle_deg": np.degrees(theta),
+          "theory_torque_Nm": eq13,
+          **{f"torque_{c}_Nm": terms[c] for c in COMPONENTS},
+          "contact_half_width_m": terms["half_width_m"], "sinkage_m": terms["sinkage_m"], "drape_m": terms["drape_m"]}
+    if not release:
+        return ch
+    back = {k: v[::-1].copy() for k, v in ch.items()}
+    back["t_s"] = t[-1] + (t[-1] - t[::-1]) + 2 * inp.start_s
+    back["phase"][:] = 1.0
+    # rolling resistance now helps the drive hold the roll back
+    back["torque_Nm"] = back["torque_Nm"] - 2.0 * back["torque_rolling_Nm"]
+    back["torque_rolling_Nm"] = -back["torque_rolling_Nm"]
+    return {k: np.concatenate([ch[k], back[k]]) for k in ch}
+
+
+def summarize(ch: dict[str, np.ndarray]) -> dict:
+    """The figures a run reports, from the model's channels: ``peak_Nm`` and ``peak_1s_Nm`` (with
+    its time and slope), ``mean_torque_Nm``, ``rms_torque_Nm`` over the roll-up; with a release,
+    ``holding_Nm`` (the largest 1 s mean while releasing) and ``holding_at_rest_Nm`` (the
+    conservative torque alone, no rolling resistance)."""
+    up = ch["phase"] == 0
+    cu = {k: v[up] for k, v in ch.items()}
+    tq = cu["torque_Nm"]
+    one = smoothed(cu, PEAK_WINDOW_S)
+    j = int(np.argmax(one))
+    out = {"peak_Nm": float(tq.max()), "peak_1s_Nm": float(one[j]), "t_at_peak_1s_s": float(cu["t_s"][j]),
+           "slope_at_peak_1s_deg": float(cu["slope_deg"][j]), "mean_torque_Nm": float(tq.mean()),
+           "rms_torque_Nm": float(np.sqrt(np.mean(tq**2))), "max_theory_torque_Nm": float(cu["theory_torque_Nm"].max()),
+           "mean_ratio_to_theory": float(tq.mean() / cu["theory_torque_Nm"].mean()),
+           "t_wound_s": float(cu["t_s"][-1])}
+    down = ~up
+    if down.any():
+        cd = {k: v[down] for k, v in ch.items()}
+        out["holding_Nm"] = float(smoothed(cd, PEAK_WINDOW_S).max())
+        out["holding_at_rest_Nm"] = float((cd["torque_Nm"] - cd["torque_rolling_Nm"]).max())
+    return out

@@ -1,0 +1,184 @@
+"""The semi-analytic roll (quiltroll.roll_model) against limits and hand values, each derived here
+another way: Eq. 13 in its limit, a rigid step by Pythagoras, a cylinder on a Winkler bed in closed
+form, the compressed spiral summed layer by layer with the felt law inverted numerically, and the
+drive's work against the potential energy of the start and end configurations."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate, optimize
+
+from quiltroll import felt_law, roll_model as rm, scenario, theory
+from quiltroll.geometry import RoofProfile, build_profile
+
+G = 9.81
+
+
+def _default(**quilt):
+    return scenario.load(None).replace(quilt=quilt) if quilt else scenario.load(None)
+
+
+def _inputs(sc, **over):
+    return rm.RollInputs.from_scenario(sc, **over)
+
+
+def _plane(slope_deg: float, length_m: float = 6.0) -> RoofProfile:
+    """A straight roof of constant slope (no curvature), no apron."""
+    a = math.radians(slope_deg)
+    return RoofProfile(np.array([[length_m * math.cos(a), length_m * math.sin(a)], [0.0, 0.0]]), apron_m=0.0)
+
+
+@pytest.mark.parametrize("felt", [0.0, 5000.0])
+def test_no_step_no_bending_no_lifts_is_eq13(felt):
+    """h -> 0 (1e-14 m: the step's lever sqrt(2 R h) vanishes as sqrt(h)), D = 0, no pickup or curvature
+    lift: the model's torque is Eq. 13's, everywhere
+    along the path, to 1e-6; and at the start (bare shaft) it is G0 r0 (k cos a + sin a) by hand."""
+    sc = _default(thickness_m=0.015, compression_modulus_Pa=felt)
+    inp = _inputs(sc, thickness_m=1e-14, bending_rigidity_Nm=0.0, lifts=False, quilt_length_m=1.0)
+    ch = rm.roll_up(inp, build_profile(sc.greenhouse, sc.base_dir), points_per_turn=90)
+    rel = np.abs(ch["torque_Nm"] / ch["theory_torque_Nm"] - 1.0)
+    assert rel.max() < 1e-6
+    a = math.radians(ch["slope_deg"][0])
+    hand = 16.08 * G * 0.033 * (0.05 * math.cos(a) + math.sin(a))
+    assert ch["torque_Nm"][0] == pytest.approx(hand, rel=1e-6)
+
+
+def test_rigid_step_is_the_kerb_by_hand():
+    """A rigid quilt with a sharp step on a straight 30 deg roof, no bending, no lifts: the peak is
+    a wheel climbing a kerb, pivoting on its corner. The corner, h above the bottom of a roll of
+    radius R, first meets the roof at sqrt((R + h)^2 - R^2) ahead of the axis (Pythagoras), so
+    the peak of the last full turn is W [(R + h/2)(sin a + k cos a) + sqrt(2 R h + h^2) cos a]."""
+    sc = _default()
+    inp = _inputs(sc, bending_rigidity_Nm=0.0, lifts=False, quilt_length_m=2.0).rigid()
+    a = math.radians(30.0)
+    ch = rm.roll_up(inp, _plane(30.0), points_per_turn=7200)
+    h = 0.015
+    turn = int(ch["shaft_angle_deg"][-1] // 360) - 1          # the last full turn's step
+    R = 0.033 + turn * h                                     # n layers of a rigid quilt
+    at = (ch["shaft_angle_deg"] > 360 * turn + 180) & (ch["shaft_angle_deg"] <= 360 * (turn + 1) + 1e-9)
+    x = math.sqrt((R + h) ** 2 - R**2)
+    onset = math.acos(R / (R + h))                            # the corner's angle ahead when it lands
+    # the midlines of turns 0 .. turn, 2 pi (r0 + (j + 1/2) h) each, less what is left to the corner
+    wound = 2 * math.pi * (turn + 1) * 0.033 + math.pi * (turn + 1) ** 2 * h - (R + h / 2) * onset
+    W = (16.08 + sc.quilt.areal_density_kg_m2 * 3.0 * wound) * G
+    hand = W * ((R + h / 2) * (math.sin(a) + 0.05 * math.cos(a)) + x * math.cos(a))
+    assert ch["torque_Nm"][at].max() == pytest.approx(hand, rel=2e-3)
+
+
+def test_stiff_felt_tends_to_the_rigid_corner():
+    """A finite felt of growing stiffness with a sharp step: the support's largest lever over the
+    climb tends to the rigid corner's sqrt(2 R h + h^2), the error falling as E_c grows."""
+    R, h = 0.063, 0.015
+    psi = np.linspace(0.0, 0.8, 4001)
+    errors = []
+    for ec in (1e5, 1e6, 1e7):
+        sup = rm.support(R, h, psi, 0.0, -3.0, 0.0, 300.0, 2 * h, ec, 0.3, points=2001)
+        errors.append(abs(sup["x_c_m"].max() / math.sqrt(2 * R * h + h * h) - 1.0))
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 0.01
+
+
+def test_cylinder_on_a_winkler_bed():
+    """A light roll on a thick felt (strain ~1e-3, so the law is linear, P = E_c eps): a linear
+    Winkler bed of stiffness E_c / t under a parabola carries (E_c / t) (4/3) e b with
+    b = sqrt(2 R e): so e = (3 q t / (4 E_c sqrt(2 R)))^(2/3) and b = sqrt(2 R e), by hand."""
+    R, t, ec, q = 0.1, 0.03, 5000.0, 0.01   # q [N/m]
+    sup = rm.support(R, 0.0, 1.0, 0.0, -1.0, 0.0, q, t, ec, 0.3, points=4001)
+    e = (3 * q * t / (4 * ec * math.sqrt(2 * R))) ** (2 / 3)
+    assert e / t < 2e-3
+    assert float(sup["sinkage_m"]) == pytest.approx(e, rel=3e-3)
+    assert float(sup["half_width_m"]) == pytest.approx(math.sqrt(2 * R * e), rel=3e-3)
+    assert abs(float(sup["x_c_m"])) < 1e-9            # no step: the support is under the axis
+
+
+def test_compressed_spiral_summed_by_hand():
+    """Three layers of a soft felt, summed one by one: each carries the shaft and the layers inside
+    it, as a pressure p0 cos(phi) over its lower half (p0 from integrating its vertical part to the
+    weight, numerically), averaged over the turn; its strain from the felt law solved numerically
+    (brentq on P(eps)). And a rigid quilt's surface radius at whole turns is Eq. 12's."""
+    sc = _default(compression_modulus_Pa=2000.0, compression_exponent=0.4)
+    inp = _inputs(sc)
+    r_n, h_n, s_n = rm.compressed_layers(inp, 3)
+    r, s = 0.033, 0.0
+    for n in range(3):
+        weight = (16.08 + inp.areal_density_kg_m2 * 3.0 * s) * G
+        rm_ = r + 0.0075
+        carried = integrate.quad(lambda f: math.cos(f) ** 2 * rm_ * 3.0, -math.pi / 2, math.pi / 2)[0]
+        p0 = weight / carried
+        mean = integrate.quad(lambda f: p0 * math.cos(f), -math.pi / 2, math.pi / 2)[0] / (2 * math.pi)
+        eps = optimize.brentq(lambda e: felt_law.pressure_Pa(e, 2000.0, 0.4) - mean, 0.0, 0.9, xtol=1e-14)
+        h = 0.015 * (1 - eps)
+        assert r_n[n] == pytest.approx(r, rel=1e-12)
+        assert h_n[n] == pytest.approx(h, rel=1e-9)
+        s += 2 * math.pi * (r + h / 2)
+        r += h
+        assert h < 0.015
+    rigid = rm.compressed_layers(inp.rigid(), 6)
+    assert np.allclose(rigid[0], theory.spiral_radius_m(rigid[2], 0.033, 0.015), rtol=1e-12)
+
+
+@pytest.mark.parametrize("felt", [0.0, 5000.0])
+def test_drive_work_is_the_potential_gained(felt):
+    """With no rolling resistance the drive's work over the roll-up (the torque integrated over the
+    drive angle) is the potential energy gained from the start configuration (quilt laid on the arc
+    roof and apron, shaft at its end) to the end one (the wound quilt and the shaft at the axis, at
+    its height above the roof where the roll stops), plus the bending energy stored in the wound
+    layers, L D / (2 r^2) per metre: computed here from the geometry, not from the torque's terms.
+
+    On Table 2 case 4's 2 m quilt, which lies on the arc roof only: where the roll crosses the
+    roof's foot from the apron, the model (like Eq. 13) tilts it to the roof's slope as its contact
+    passes the foot, which overstates the work by about W Y (1 - cos a_foot), 1 % on the default
+    (docs/roll_model.md). The tolerance: the step's half-sine ramp does about 5 % less than the
+    N h of lifting the axis by a layer (the rolling over the ramp is taken at the bottom's radius),
+    0.3 % of the whole."""
+    sc = _default(compression_modulus_Pa=felt, length_m=2.0)
+    inp = _inputs(sc, rolling_resistance_k=0.0)
+    prof = build_profile(sc.greenhouse, sc.base_dir)
+    ch = rm.roll_up(inp, prof, points_per_turn=1440)
+    theta = np.radians(ch["shaft_angle_deg"])
+    work = integrate.trapezoid(ch["torque_Nm"], theta)
+    rho, width, lq = inp.areal_density_kg_m2, inp.width_m, inp.quilt_length_m
+    s_end, r_end = ch["rolled_length_m"][-1], ch["roll_radius_m"][-1]
+    h_end = rm.compressed_layers(inp, int(theta[-1] // (2 * math.pi)) + 1)[1][-1]
+
+    def axis_z(u, radius, h):
+        return prof.point(u)[1] + (radius + h / 2) * prof.normal(u)[1]
+
+    z0 = axis_z(lq, 0.033 + 0.0075, 0.015)                 # on the bare shaft: midline r0 + h/2
+    z1 = axis_z(lq - s_end, r_end, h_end)
+    u = np.linspace(lq - s_end, lq, 4001)
+    laid = prof.point(u)[:, 1] + 0.0075 * prof.normal(u)[:, 1]
+    gain = G * (inp.shaft_mass_kg * (z1 - z0) + rho * width * integrate.trapezoid(z1 - laid, u))
+    bend = integrate.trapezoid(width * inp.bending_rigidity_Nm / (2 * ch["roll_radius_m"] ** 2), ch["rolled_length_m"])
+    assert work == pytest.approx(gain + bend, rel=4e-3)
+
+
+def test_converged_by_construction():
+    """The 1 s peak and the mean move by under 0.1 % when the drive-angle grid or the patch's points
+    are doubled (the felt default)."""
+    sc = _default(compression_modulus_Pa=5000.0)
+    inp, prof = _inputs(sc), build_profile(sc.greenhouse, sc.base_dir)
+    base = rm.summarize(rm.roll_up(inp, prof))
+    finer = rm.summarize(rm.roll_up(inp, prof, points_per_turn=2 * rm.POINTS_PER_TURN))
+    old = rm.SUPPORT_POINTS
+    try:
+        rm.SUPPORT_POINTS = 2 * old - 1
+        rm.support.__defaults__ = (rm.SUPPORT_POINTS,)
+        dense = rm.summarize(rm.roll_up(inp, prof))
+    finally:
+        rm.SUPPORT_POINTS = old
+        rm.support.__defaults__ = (old,)
+    for other in (finer, dense):
+        for key in ("peak_1s_Nm", "mean_torque_Nm"):
+            assert other[key] == pytest.approx(base[key], rel=1e-3)
+
+
+def test_release_holds_less_than_the_climb_needs():
+    """Released, the rolling resistance helps the drive hold the roll: the holding torque lies below
+    the roll-up's 1 s peak, and at rest (no rolling) above the moving holding torque."""
+    sc = _default(compression_modulus_Pa=5000.0)
+    s = rm.summarize(rm.roll_up(_inputs(sc), build_profile(sc.greenhouse, sc.base_dir), release=True))
+    assert s["holding_Nm"] < s["holding_at_rest_Nm"] < s["peak_1s_Nm"]
