@@ -98,12 +98,13 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--no-grid-error", dest="grid_error", action="store_false",
                      help="skip the companion run on half the rows that estimates the grid error of the "
                           "peak and mean (it runs beside the run, in a worker process)")
-    th = sub.add_parser("theory", help="quasi-static load curve of Eq. 3-13 (no simulation)")
+    th = sub.add_parser("theory", help="quasi-static load curves: Eq. 3-13 and the semi-analytic roll (no simulation)")
     th.add_argument("scenario", nargs="?", help="scenario TOML")
     th.add_argument("--out", default="runs/theory", help="output directory (default: runs/theory)")
-    st = sub.add_parser("study", help="run a study: table2 (the paper's working conditions), convergence, or "
-                                      "deviation (what skews a double-side roll, with and without correction)")
-    st.add_argument("name", choices=["table2", "convergence", "deviation"])
+    st = sub.add_parser("study", help="run a study: table2 (the paper's working conditions), convergence, "
+                                      "deviation (what skews a double-side roll, with and without correction), or "
+                                      "sensitivity (the semi-analytic roll's peak against the felt's parameters, seconds)")
+    st.add_argument("name", choices=["table2", "convergence", "deviation", "sensitivity"])
     st.add_argument("--scenario", help="base scenario TOML (default: the paper's setup)")
     st.add_argument("--out", help="output directory (default: runs/study-NAME)")
     st.add_argument("--jobs", type=_jobs, default=os.cpu_count() or 1, help="parallel workers (default: all cores)")
@@ -284,21 +285,36 @@ STATE_INTERVAL_S = 0.2
 
 
 def _cmd_theory(args) -> int:
+    import json
+
     import pandas as pd
 
-    from quiltroll import plots, scenario, theory
+    from quiltroll import plots, roll_model, scenario, theory
+    from quiltroll.geometry import build_profile
 
     sc = scenario.load(args.scenario)
     curve = theory.theory_curve(sc)
+    model = roll_model.roll_up(roll_model.RollInputs.from_scenario(sc), build_profile(sc.greenhouse, sc.base_dir),
+                               release=sc.drive.direction == "release")
+    figures = roll_model.figures(sc)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with atomic.replacing(out / "theory.csv") as tmp:
         pd.DataFrame(curve).to_csv(tmp, index=False, float_format="%.6g")
+    with atomic.replacing(out / "roll_model.csv") as tmp:
+        pd.DataFrame(model).to_csv(tmp, index=False, float_format="%.6g")
+    atomic.write_text(out / "roll_model.json", json.dumps(figures, indent=2) + "\n")
     atomic.write_text(out / "scenario.toml", sc.dumps())
-    plots.save(plots.torque_figure(curve, title="Quasi-static roll-up load, Eq. 13"), out / "theory.png")
+    plots.save(plots.torque_figure(curve, title="Quasi-static roll-up load: Eq. 13 and the semi-analytic roll",
+                                   model=model), out / "theory.png")
     i = int(curve["theory_torque_Nm"].argmax())
     print(f"theory peak {curve['theory_torque_Nm'][i]:.2f} N m at t = {curve['t_s'][i]:.1f} s, "
-          f"slope {curve['slope_deg'][i]:.1f} deg, rolled {curve['rolled_length_m'][i]:.2f} m -> {out}")
+          f"slope {curve['slope_deg'][i]:.1f} deg, rolled {curve['rolled_length_m'][i]:.2f} m (Eq. 13)")
+    print(f"semi-analytic roll ({figures['contacts']} quilt): 1 s peak {figures['peak_1s_Nm']:.2f} N m at t = "
+          f"{figures['t_at_peak_1s_s']:.1f} s, slope {figures['slope_at_peak_1s_deg']:.1f} deg "
+          f"({figures['peak_1s_Nm'] / curve['theory_torque_Nm'][i]:.2f} x Eq. 13's peak); mean "
+          f"{figures['mean_torque_Nm']:.2f} N m; rigid-step bound {figures['rigid_step_bound_Nm']:.2f} N m; a step's "
+          f"climb {figures['climb_s']:.1f} s against the roll's swing of {figures['pendulum_s']:.2f} s -> {out}")
     return 0
 
 
@@ -412,6 +428,14 @@ def _study(args, stop) -> int:
                 continue
             print(f"{f['study']:9s} {f['measure']:15s} {f['claim']}: {'holds' if f['holds'] else 'does NOT hold'} "
                   f"({f['value_Nm']:.2f} vs {f['other_Nm']:.2f} N m)")
+    elif args.name == "sensitivity":
+        from quiltroll import roll_sensitivity
+
+        table = roll_sensitivity.run(out, base)
+        for name, (lo, hi) in roll_sensitivity.spread(table).items():
+            print(f"{name:24s} 1 s peak {lo:.4g} .. {hi:.4g} N m over {roll_sensitivity.SWEEPS[name]}")
+        print(f"-> {out}")
+        return 0
     elif args.name == "deviation":
         from quiltroll import deviation_study
 

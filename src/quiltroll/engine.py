@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from quiltroll import theory
+from quiltroll import roll_model, theory
 from quiltroll.drive import RAMP_S
 from quiltroll.model import Built, build
 from quiltroll.provenance import versions
@@ -139,8 +139,10 @@ class Run:
             states.append(d.qpos.copy())  # always keep the final state
             state_rows.append(last)
         channels = theory.with_bending({k: np.asarray(v, dtype=float) for k, v in rows.items()}, sc)
+        channels = roll_model.on_records(channels, sc)
         summary = roll_summary(channels, sc.numerics.record_interval_s)
         summary.update(self._run_figures(channels))
+        summary["roll_model"] = roll_model.compared(roll_model.figures(sc), summary)
         if sc.drive.direction == "release":
             summary["release"] = summarize_release(channels)
         if st.double and len(channels["t_s"]):

@@ -12,8 +12,9 @@ from quiltroll import atomic
 # nothing changed for a program that imports this module.
 
 
-def torque_figure(ch: dict, title: str = "", theory: dict | None = None):
-    """Torque vs time with the quasi-static theory (top), slope and rolled length (bottom).
+def torque_figure(ch: dict, title: str = "", theory: dict | None = None, model: dict | None = None):
+    """Torque vs time with the quasi-static theory (top), slope and rolled length (bottom);
+    ``model``: the channels of the semi-analytic roll's own path (:func:`quiltroll.roll_model.roll_up`).
 
     ``ch`` holds simulation channels (``t_s, torque_Nm, theory_torque_Nm, slope_deg,
     rolled_length_m``) or, for a theory-only figure, the channels of
@@ -25,9 +26,15 @@ def torque_figure(ch: dict, title: str = "", theory: dict | None = None):
         ax.plot(ch["t_s"], ch["torque_Nm"], color="C0", lw=0.9, label="simulated drive torque")
     ax.plot(ch["t_s"], ch["theory_torque_Nm"], color="C3", lw=1.6,
             label="theory Eq. 13 (simulated state)" if "torque_Nm" in ch else "theory Eq. 13")
+    if "roll_model_torque_Nm" in ch:
+        ax.plot(ch["t_s"], ch["roll_model_torque_Nm"], color="C5", lw=0.9,
+                label="semi-analytic roll (simulated state)" if "torque_Nm" in ch else "semi-analytic roll")
     if theory is not None:
         ax.plot(theory["t_s"], theory["theory_torque_Nm"], color="C2", lw=1.0, ls="--",
                 label="theory Eq. 13 (ideal roll path)")
+    if model is not None:
+        up = model["phase"] == 0
+        ax.plot(model["t_s"][up], model["torque_Nm"][up], color="C5", lw=0.9, label="semi-analytic roll")
     ax.set_ylabel("torque [N m]")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left")

@@ -79,6 +79,17 @@ def _with_error(s: dict, key: str, digits: int = 1) -> str:
     return f"{value} +- {_num(e, digits)} N m (grid)" if e is not None else f"{value} N m"
 
 
+def roll_model_words(m: dict) -> str:
+    """The semi-analytic roll's figures (a summary's ``roll_model``) in a line."""
+    ratio = ""
+    if m.get("sim_over_model_peak_1s") is not None:
+        ratio = (f"; simulation / model {m['sim_over_model_peak_1s']:.2f} (1 s peak), "
+                 f"{m['sim_over_model_mean']:.2f} (mean)")
+    return (f"1 s peak {m['peak_1s_Nm']:.1f} N m at slope {m['slope_at_peak_1s_deg']:.1f} deg, mean "
+            f"{m['mean_torque_Nm']:.1f} N m{ratio}; rigid-step bound {m['rigid_step_bound_Nm']:.1f} N m "
+            f"(the upper bound of the peak)")
+
+
 def run_summary_rows(s: dict) -> list[dict]:
     """The summary of a run as (quantity, value) rows, each rounded to the digits it carries
     (torques to 0.1 N m on the 1:5 model's 10-30 N m, times to the 0.1 s of the records)."""
@@ -95,6 +106,8 @@ def run_summary_rows(s: dict) -> list[dict]:
              "value": f"{_num(s['max_torque_Nm'], 1, 'N m')} at t = {_num(s['t_at_max_s'], 1, 's')}, roof slope "
                       f"{_num(s['slope_at_max_deg'], 1, 'deg')}"},
             {"quantity": "theory peak (Eq. 13)", "value": _num(s["max_theory_torque_Nm"], 1, "N m")},
+            *([{"quantity": f"second method: the semi-analytic roll ({s['roll_model']['contacts']} quilt, quiltroll.roll_model)",
+                "value": roll_model_words(s["roll_model"])}] if s.get("roll_model") else []),
             {"quantity": "mean / theory on the same records: Eq. 13, Eq. 13 plus bending",
              "value": f"{_num(s.get('mean_ratio_to_theory'), 3)}, {_num(s.get('mean_ratio_to_theory_bending'), 3)}"},
             {"quantity": "mean / max abs(simulation - theory)",
@@ -161,6 +174,9 @@ def run_lines(s: dict) -> list[str]:
             f"{s['max_torque_Nm']:.1f} N m (grid-dependent); theory peak {s['max_theory_torque_Nm']:.1f} N m; mean / "
             f"theory {s['mean_ratio_to_theory']:.2f} (Eq. 13), {s.get('mean_ratio_to_theory_bending', float('nan')):.2f} "
             f"(Eq. 13 plus bending)")
+    if s.get("roll_model"):
+        lines.append(f"second method, the semi-analytic roll ({s['roll_model']['contacts']} quilt): "
+                     + roll_model_words(s["roll_model"]))
     if s.get("min_safety_factor") is not None:
         back = s["t_back_in_step_s"]
         lines.append(

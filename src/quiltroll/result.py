@@ -40,10 +40,11 @@ roll and roof (a real roll grows in steps of one thickness per turn; Eq. 12's sp
 the mean of this step curve); ``theory_radius_m`` Eq. 12 for the simulated rolled length; ``phase`` 0 while rolling up, 1 after
 the drive reversed (release)."""
 
-DERIVED_CHANNEL_UNITS = {"theory_bending_torque_Nm": "N m"}
-"""Channels computed from the records after the run (:func:`quiltroll.theory.with_bending`):
-``theory_bending_torque_Nm`` is ``theory_torque_Nm`` plus the torque that bends the quilt onto
-the roll, ``D L / (2 r)`` (not in the paper)."""
+DERIVED_CHANNEL_UNITS = {"theory_bending_torque_Nm": "N m", "roll_model_torque_Nm": "N m"}
+"""Channels computed from the records after the run: ``theory_bending_torque_Nm`` is
+``theory_torque_Nm`` plus the torque that bends the quilt onto the roll, ``D L / (2 r)`` (not in
+the paper; :func:`quiltroll.theory.with_bending`); ``roll_model_torque_Nm`` the semi-analytic
+roll's torque on the simulated state (:func:`quiltroll.roll_model.on_records`)."""
 
 DOUBLE_CHANNEL_UNITS: dict[str, str] = {
     "torque_left_Nm": "N m", "torque_right_Nm": "N m",

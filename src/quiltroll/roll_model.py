@@ -60,7 +60,9 @@ class RollInputs:
     ``rolling_resistance_k`` k [-]; ``bending_rigidity_Nm`` D per width [N m];
     ``compression_modulus_Pa`` E_c [Pa] (``math.inf``: a rigid quilt); ``compression_exponent``
     b [-]; ``draping_length_m`` the length over which the layer covering the step bridges it [m]
-    (None: :func:`draping_length_m`); ``speed_rad_s`` drive speed [rad/s]; ``start_s`` time of
+    (None: :func:`draping_length_m`); ``draping`` what bends over the step: ``"stack"`` the
+    layers wound over it so far, together (``n D`` for ``n`` layers, unbonded), or ``"layer"``
+    the one being wound (``D``); ``speed_rad_s`` drive speed [rad/s]; ``start_s`` time of
     the start (half the speed ramp) [s]; ``stop_margin_m`` quilt left unwound [m]; ``lifts``
     whether the pickup and curvature lifts count; ``step`` whether the layer's step is climbed
     once per turn (else its work is spread evenly)."""
@@ -78,6 +80,7 @@ class RollInputs:
     speed_rad_s: float
     towed_mass_kg: float = 0.0
     draping_length_m: float | None = None
+    draping: str = "stack"
     start_s: float = 0.0
     stop_margin_m: float = 0.0
     lifts: bool = True
@@ -107,7 +110,7 @@ class RollInputs:
         return replace(self, compression_modulus_Pa=math.inf, draping_length_m=0.0)
 
 
-def draping_length_m(bending_rigidity_Nm: float, thickness_m, modulus_Pa: float, step_m, pressure_Pa):
+def draping_length_m(bending_rigidity_Nm, thickness_m, modulus_Pa: float, step_m, pressure_Pa):
     """Length [m] over which the layer wound over the step bridges it: the longer of two.
 
     - On the felt: the layer is a plate of rigidity ``D`` on the layer beneath, a Winkler
@@ -256,9 +259,11 @@ def _curvature(profile, u_m: np.ndarray) -> np.ndarray:
 
 
 def layer_drapes(inp: RollInputs, radius_m: np.ndarray, thickness_m: np.ndarray, wound_m: np.ndarray) -> np.ndarray:
-    """Draping length [m] of the layer wound over the step in each turn (:func:`draping_length_m`),
-    pressed down by the mean contact pressure of the roll's weight as it is at that turn (on level
-    ground) across its patch (:func:`support`); ``inp.draping_length_m`` where given."""
+    """Draping length [m] over the step in each turn (:func:`draping_length_m`): in turn ``n`` the
+    quilt's start lies under ``n + 1`` layers (``inp.draping = "stack"``: they bend over it
+    together, as a plate of ``(n + 1) D``; ``"layer"``: the outer one alone, ``D``), pressed down
+    by the mean contact pressure of the roll's weight as it is at that turn (on level ground)
+    across its patch (:func:`support`); ``inp.draping_length_m`` where given."""
     if inp.draping_length_m is not None:
         return np.full_like(radius_m, float(inp.draping_length_m))
     load = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * wound_m) * G / inp.width_m
@@ -267,7 +272,8 @@ def layer_drapes(inp: RollInputs, radius_m: np.ndarray, thickness_m: np.ndarray,
                    inp.compression_exponent)
     # a rigid felt: the patch of a layer pressed flat, sqrt(8 R h) (a chord of depth h)
     patch = np.where(flat["half_width_m"] > 0, 2 * flat["half_width_m"], np.sqrt(8 * radius_m * thickness_m))
-    return draping_length_m(inp.bending_rigidity_Nm, thickness_m, inp.compression_modulus_Pa, thickness_m,
+    layers = np.arange(1, len(radius_m) + 1) if inp.draping == "stack" else np.ones(len(radius_m))
+    return draping_length_m(inp.bending_rigidity_Nm * layers, thickness_m, inp.compression_modulus_Pa, thickness_m,
                             load / patch)
 
 
@@ -427,3 +433,92 @@ def summarize(ch: dict[str, np.ndarray]) -> dict:
         out["holding_Nm"] = float(smoothed(cd, PEAK_WINDOW_S).max())
         out["holding_at_rest_Nm"] = float((cd["torque_Nm"] - cd["torque_rolling_Nm"]).max())
     return out
+
+
+def quasi_static(inp: RollInputs, ch: dict[str, np.ndarray]) -> dict:
+    """Whether the quasi-static model holds at the drive's speed, at the roll-up's 1 s peak.
+
+    ``climb_s`` how long the climb of a step lasts, ``(2 b + L) / (omega R)`` (``b`` the patch's
+    half-width, ``L`` the draping length; a rigid step: the pivot's angle ``acos(R / (R + h))``
+    over ``omega``); ``pendulum_s`` the period of the roll swinging on its contact,
+    ``2 pi sqrt(I_c / (W Y))`` (``I_c`` about the contact: the tube and the wound annulus about
+    the axis, plus ``m Y^2``); ``bounce_s`` the period of the roll on the felt bed,
+    ``2 pi sqrt(m / k)`` (``k = dN / d(sinkage)``; None for a rigid quilt). The limit holds when
+    the climb takes many of these periods (``climb_over_period``, against the longer one)."""
+    up = ch["phase"] == 0
+    cu = {k: v[up] for k, v in ch.items()}
+    j = int(np.argmax(smoothed(cu, PEAK_WINDOW_S)))
+    r, s, a = float(cu["roll_radius_m"][j]), float(cu["rolled_length_m"][j]), math.radians(cu["slope_deg"][j])
+    h = inp.thickness_m
+    quilt = inp.areal_density_kg_m2 * inp.width_m * s
+    mass = inp.shaft_mass_kg + quilt
+    inertia = inp.shaft_mass_kg * inp.shaft_radius_m**2 + 0.5 * quilt * (r**2 + inp.shaft_radius_m**2)
+    y = r + 0.5 * h
+    pendulum = 2 * math.pi * math.sqrt((inertia + mass * y**2) / (mass * G * y))
+    half, drape = float(cu["contact_half_width_m"][j]), float(cu["drape_m"][j])
+    if math.isfinite(inp.compression_modulus_Pa):
+        climb = (2 * half + drape) / (inp.speed_rad_s * r)
+        load = mass * G * math.cos(a) / inp.width_m
+        e = [float(support(r, 0.0, 1.0, 0.0, -1.0, 0.0, q, 2 * h, inp.compression_modulus_Pa,
+                           inp.compression_exponent)["sinkage_m"]) for q in (load, 1.01 * load)]
+        stiffness = 0.01 * load * inp.width_m / (e[1] - e[0])
+        bounce = 2 * math.pi * math.sqrt(mass / stiffness)
+    else:
+        climb = (max(drape / r, math.acos(r / (r + h)))) / inp.speed_rad_s
+        bounce = None
+    longest = max(pendulum, bounce or 0.0)
+    return {"climb_s": climb, "pendulum_s": pendulum, "bounce_s": bounce, "climb_over_period": climb / longest}
+
+
+def figures(sc) -> dict:
+    """The semi-analytic roll's figures for scenario ``sc`` (a run's ``summary["roll_model"]``): its
+    :func:`summarize` (with the release where the scenario releases), ``contacts`` (``"felt"`` or
+    ``"rigid"``), ``rigid_step_bound_Nm`` (the raw peak with a rigid quilt and a sharp step: the
+    upper bound of the peak), :func:`quasi_static`, and ``wall_s``."""
+    import time
+
+    from quiltroll.geometry import build_profile
+
+    wall0 = time.perf_counter()
+    inp = RollInputs.from_scenario(sc)
+    profile = build_profile(sc.greenhouse, sc.base_dir)
+    ch = roll_up(inp, profile, release=sc.drive.direction == "release")
+    out = summarize(ch)
+    out["contacts"] = "felt" if math.isfinite(inp.compression_modulus_Pa) else "rigid"
+    out["rigid_step_bound_Nm"] = float(roll_up(inp.rigid(), profile)["torque_Nm"].max())
+    out.update(quasi_static(inp, ch))
+    out["wall_s"] = time.perf_counter() - wall0
+    return out
+
+
+def on_records(channels: dict[str, np.ndarray], sc) -> dict[str, np.ndarray]:
+    """A run's channels plus ``roll_model_torque_Nm``: the semi-analytic torque at the simulated
+    state, as ``theory_torque_Nm`` is Eq. 13's: at the simulated rolled length and slope (released
+    records: the rolling resistance reversed). The model's own spiral says at which drive angle
+    that length is wound, and so where its step lies: the simulation's quilt is tied to the shaft's
+    axis and its steps come where its own layers end, so the two need not pass a step at the same
+    moment (compare each method's 1 s peak on its own path: ``summary["roll_model"]``)."""
+    need = ("rolled_length_m", "slope_deg", "phase")
+    if any(k not in channels for k in need) or len(channels["t_s"]) == 0:
+        return channels
+    from quiltroll.geometry import build_profile
+
+    inp = RollInputs.from_scenario(sc)
+    theta_path, _ = _path(inp, POINTS_PER_TURN)
+    r = midline_radius_m(inp, theta_path)
+    wound = np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(theta_path))])
+    rolled = np.maximum(channels["rolled_length_m"], 0.0)
+    theta = np.interp(rolled, wound, theta_path)
+    kappa = _curvature(build_profile(sc.greenhouse, sc.base_dir), inp.quilt_length_m - rolled)
+    terms = state_torques(inp, theta, rolled, np.radians(channels["slope_deg"]), kappa)
+    torque = sum(terms[c] for c in COMPONENTS) - 2.0 * terms["rolling"] * (channels["phase"] == 1)
+    return channels | {"roll_model_torque_Nm": torque}
+
+
+def compared(model: dict, run: dict) -> dict:
+    """The model's :func:`figures` with the simulation's over its own (``sim_over_model_peak_1s``,
+    ``sim_over_model_mean``) where the run wound the quilt (``stop_reason`` "wound" or "released");
+    a run that ended early covers only part of the roll-up, and its ratios are None."""
+    done = run.get("stop_reason") in ("wound", "released") and run.get("peak_1s_Nm") is not None
+    return dict(model, sim_over_model_peak_1s=run["peak_1s_Nm"] / model["peak_1s_Nm"] if done else None,
+                sim_over_model_mean=run["mean_torque_Nm"] / model["mean_torque_Nm"] if done else None)
