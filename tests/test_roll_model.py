@@ -37,7 +37,8 @@ def test_no_step_no_bending_no_lifts_is_eq13(felt):
     lift: the model's torque is Eq. 13's, everywhere
     along the path, to 1e-6; and at the start (bare shaft) it is G0 r0 (k cos a + sin a) by hand."""
     sc = _default(thickness_m=0.015, compression_modulus_Pa=felt)
-    inp = _inputs(sc, thickness_m=1e-14, bending_rigidity_Nm=0.0, lifts=False, quilt_length_m=1.0)
+    # Eq. 13 counts the drive's turns against the roof's normal (a motor frame on the track)
+    inp = _inputs(sc, thickness_m=1e-14, bending_rigidity_Nm=0.0, lifts=False, quilt_length_m=1.0, drive_frame="track")
     ch = rm.roll_up(inp, build_profile(sc.greenhouse, sc.base_dir), points_per_turn=90)
     rel = np.abs(ch["torque_Nm"] / ch["theory_torque_Nm"] - 1.0)
     assert rel.max() < 1e-6
@@ -56,9 +57,10 @@ def test_rigid_step_is_the_kerb_by_hand():
     a = math.radians(30.0)
     ch = rm.roll_up(inp, _plane(30.0), points_per_turn=7200)
     h = 0.015
-    turn = int(ch["shaft_angle_deg"][-1] // 360) - 1          # the last full turn's step
+    turn = int(ch["winding_angle_deg"][-1] // 360) - 1        # the last full turn's step
     R = 0.033 + turn * h                                     # n layers of a rigid quilt
-    at = (ch["shaft_angle_deg"] > 360 * turn + 180) & (ch["shaft_angle_deg"] <= 360 * (turn + 1) + 1e-9)
+    wind = ch["winding_angle_deg"]
+    at = (wind > 360 * turn + 180) & (wind <= 360 * (turn + 1) + 1e-9)
     x = math.sqrt((R + h) ** 2 - R**2)
     onset = math.acos(R / (R + h))                            # the corner's angle ahead when it lands
     # the midlines of turns 0 .. turn, 2 pi (r0 + (j + 1/2) h) each, less what is left to the corner
@@ -156,6 +158,22 @@ def test_drive_work_is_the_potential_gained(felt):
     assert work == pytest.approx(gain + bend, rel=4e-3)
 
 
+def test_world_drive_turns_more_on_a_convex_roof():
+    """Against the world the drive turns, per radian wound, 1 + kappa r radians on a roof of
+    curvature kappa (the contact's normal turns by kappa ds): over a roll-up on the arc roof the
+    extra turn is the change of the roof's slope between the first and the last contact on the
+    arc, and the work is the same in both frames."""
+    sc = _default(length_m=2.0)
+    prof = build_profile(sc.greenhouse, sc.base_dir)
+    world = rm.roll_up(_inputs(sc), prof)
+    track = rm.roll_up(_inputs(sc, drive_frame="track"), prof)
+    extra = math.radians(world["shaft_angle_deg"][-1] - world["winding_angle_deg"][-1])
+    assert extra == pytest.approx(math.radians(world["slope_deg"][0] - world["slope_deg"][-1]), rel=2e-3)
+    w_world = integrate.trapezoid(world["torque_Nm"], np.radians(world["shaft_angle_deg"]))
+    w_track = integrate.trapezoid(track["torque_Nm"], np.radians(track["shaft_angle_deg"]))
+    assert w_world == pytest.approx(w_track, rel=1e-3)
+
+
 def test_converged_by_construction():
     """The 1 s peak and the mean move by under 0.1 % when the drive-angle grid or the patch's points
     are doubled (the felt default)."""
@@ -182,3 +200,28 @@ def test_release_holds_less_than_the_climb_needs():
     sc = _default(compression_modulus_Pa=5000.0)
     s = rm.summarize(rm.roll_up(_inputs(sc), build_profile(sc.greenhouse, sc.base_dir), release=True))
     assert s["holding_Nm"] < s["holding_at_rest_Nm"] < s["peak_1s_Nm"]
+
+
+def test_calibrate_quilt_recovers_a_planted_quilt(tmp_path):
+    """A current log made from the model itself with a known quilt (k = 0.08, E_c = 8 kPa), shifted by
+    3 s and converted to a motor's current (K = 20 N m/A, I0 = 0.25 A): ``quiltroll validate
+    --calibrate-quilt`` fits back k and E_c, starting from the default's k = 0.05 and 5 kPa."""
+    import tomllib
+
+    from quiltroll import cli
+
+    sc = _default(compression_modulus_Pa=5000.0)
+    planted = rm.roll_up(_inputs(sc, rolling_resistance_k=0.08, compression_modulus_Pa=8000.0),
+                         build_profile(sc.greenhouse, sc.base_dir))
+    t = np.arange(0.0, planted["t_s"][-1] - 3.0, 0.02)
+    current = np.interp(t + 3.0, planted["t_s"], planted["torque_Nm"]) / 20.0 + 0.25
+    log = tmp_path / "log.csv"
+    log.write_text("t_s,drive_A\n" + "\n".join(f"{a:.3f},{b:.6f}" for a, b in zip(t, current)) + "\n")
+    toml = tmp_path / "felt.toml"
+    toml.write_text("[quilt]\ncompression_modulus_Pa = 5000.0\n")
+    rc = cli.main(["validate", str(log), "--scenario", str(toml), "--torque-constant", "20", "--no-load-current", "0.25",
+                   "--calibrate-quilt", "--out", str(tmp_path / "out")])
+    assert rc == 0
+    fit = tomllib.loads((tmp_path / "out" / "quilt_fit.toml").read_text())
+    assert fit["theory"]["rolling_resistance_k"] == pytest.approx(0.08, abs=3e-3)
+    assert fit["quilt"]["compression_modulus_Pa"] == pytest.approx(8000.0, rel=0.15)

@@ -133,6 +133,8 @@ def _parser() -> argparse.ArgumentParser:
     sz.add_argument("--layouts", type=_name_list,
                     help="drive layouts to size, comma-separated (default: one_end,middle,two_ends)")
     sz.add_argument("--duration", type=_positive, help="simulated time per condition [s] (default: wound and released)")
+    sz.add_argument("--quick", action="store_true",
+                    help="size from the semi-analytic roll alone (seconds, no simulation; quiltroll.roll_model)")
     sz.add_argument("--service-factor", type=_positive, default=1.5,
                     help="factor on the 1 s peak torque for the motor and the brake (default 1.5)")
     rn = sub.add_parser("render", help="snapshots, side view and animation of a run (headless)")
@@ -162,6 +164,9 @@ def _parser() -> argparse.ArgumentParser:
                      help="no-load current, known torque per motor and its current")
     va.add_argument("--no-load-current", type=float, default=0.0, metavar="A",
                     help="with --torque-constant: no-load current I0 [A] (default 0)")
+    va.add_argument("--calibrate-quilt", action="store_true",
+                    help="fit the rolling resistance k and the felt's compression modulus to the log with the "
+                         "semi-analytic roll (seconds, no simulation); writes quilt_fit.toml to paste into the scenario")
     va.add_argument("--max-shift", type=_positive, default=10.0, help="largest time shift searched [s] (default 10)")
     va.add_argument("--out", default="runs/validate", help="output directory (default: runs/validate)")
     return p
@@ -252,6 +257,8 @@ def _cmd_validate(args) -> int:
         constants = validation.calibrate(*args.calibrate)
     else:
         constants = validation.MotorConstants(args.torque_constant, args.no_load_current)
+    if args.calibrate_quilt:
+        return _calibrate_quilt(args, measured, constants)
     if args.run:
         run_dir = Path(args.run)
         for f in ("timeseries.csv", "scenario.toml"):
@@ -277,6 +284,29 @@ def _cmd_validate(args) -> int:
     print(f"mean of {len(v.per_test)} test(s) vs simulation: max |err| {m['max_abs_err_Nm']:.2f} N m, "
           f"mean |err| {m['mean_abs_err_Nm']:.2f}, RMS {m['rms_Nm']:.2f}, within 2 N m {m['within_2Nm']:.1%}; "
           f"fitted k = {v.fitted_k:.4f} -> {out}")
+    return 0
+
+
+def _calibrate_quilt(args, measured, constants) -> int:
+    import numpy as np
+
+    from quiltroll import roll_fit, scenario, validation
+
+    sc = scenario.load(Path(args.run) / "scenario.toml" if args.run else args.scenario)
+    tests = list(validation.to_torque(measured, constants).values())
+    t = tests[0]["t_s"].to_numpy()
+    # the tests on the first one's clock (they start together), averaged
+    tq = np.mean([np.interp(t, d["t_s"].to_numpy(), d["torque_Nm"].to_numpy()) for d in tests], axis=0)
+    try:
+        fit = roll_fit.fit_quilt(t, tq, sc, max_shift_s=args.max_shift)
+    except ValueError as exc:
+        raise ScenarioError(args.measured, str(exc)) from None
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic.write_text(out / "quilt_fit.toml", fit["toml"])
+    print(f"fitted on {len(tests)} test(s) with the semi-analytic roll: k = {fit['rolling_resistance_k']:.4f}, "
+          f"E_c = {fit['compression_modulus_Pa']:.4g} Pa (RMS of the 1 s means {fit['rms_before_Nm']:.2f} -> "
+          f"{fit['rms_after_Nm']:.2f} N m, shift {fit['shift_s']:+.2f} s) -> {out / 'quilt_fit.toml'}")
     return 0
 
 
@@ -509,9 +539,10 @@ def _cmd_size(args) -> int:
         res = sizing_study.size(out, base, list(known.values()), jobs=args.jobs, duration_s=args.duration,
                                 scheduler=args.scheduler, should_stop=stop, on_done=_case_done,
                                 service_factor=args.service_factor,
-                                layouts=layouts)
+                                layouts=layouts, quick=args.quick)
     print(res.answer)
-    print(f"sizing: {len(res.results)} condition(s) -> {out / 'report.md'}")
+    print(f"sizing: {len(res.rows) // max(1, len(layouts)) if args.quick else len(res.results)} condition(s)"
+          f"{' (quick: the semi-analytic roll)' if args.quick else ''} -> {out / 'report.md'}")
     return _sweep_exit(stop, res, out)
 
 

@@ -62,7 +62,9 @@ class RollInputs:
     b [-]; ``draping_length_m`` the length over which the layer covering the step bridges it [m]
     (None: :func:`draping_length_m`); ``draping`` what bends over the step: ``"stack"`` the
     layers wound over it so far, together (``n D`` for ``n`` layers, unbonded), or ``"layer"``
-    the one being wound (``D``); ``speed_rad_s`` drive speed [rad/s]; ``start_s`` time of
+    the one being wound (``D``); ``drive_frame`` what the drive angle is measured against:
+    ``"world"`` (as the simulation drives the shaft) or ``"track"`` (a motor frame that tilts
+    with the roof's slope, as Eq. 13 counts it); ``speed_rad_s`` drive speed [rad/s]; ``start_s`` time of
     the start (half the speed ramp) [s]; ``stop_margin_m`` quilt left unwound [m]; ``lifts``
     whether the pickup and curvature lifts count; ``step`` whether the layer's step is climbed
     once per turn (else its work is spread evenly)."""
@@ -81,6 +83,7 @@ class RollInputs:
     towed_mass_kg: float = 0.0
     draping_length_m: float | None = None
     draping: str = "stack"
+    drive_frame: str = "world"
     start_s: float = 0.0
     stop_margin_m: float = 0.0
     lifts: bool = True
@@ -300,9 +303,20 @@ def _layers(inp: RollInputs, theta) -> tuple:
     return r_n, h_n, s_n, layer_drapes(inp, r_n, h_n, s_n)
 
 
+def _drive_angle(inp: RollInputs, theta, kappa_r) -> np.ndarray:
+    """The drive's angle [rad] at winding angles ``theta`` [rad] (the roll's turn against its contact's
+    normal): the same on a track frame; against the world, plus the normal's turn, the integral of
+    ``kappa r`` (``kappa_r``) over ``theta`` (the roof's foot is left out, as its curvature is)."""
+    if inp.drive_frame != "world":
+        return np.asarray(theta, dtype=float).copy()
+    extra = np.concatenate([[0.0], np.cumsum(0.5 * (kappa_r[1:] + kappa_r[:-1]) * np.diff(theta))])
+    return theta + extra
+
+
 def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0) -> dict[str, np.ndarray]:
-    """The torque's terms [N m] (:data:`COMPONENTS`) and the roll's figures at given states: drive
-    angle ``theta`` [rad] (the step passes the bottom at whole turns), quilt wound ``rolled_m``
+    """The torque's terms [N m] per radian of the drive (:data:`COMPONENTS`) and the roll's figures
+    at given states: winding angle ``theta`` [rad] (the roll's turn against its contact's normal;
+    the step passes the bottom at whole turns), quilt wound ``rolled_m``
     [m], slope ``slope_rad`` and curvature ``curvature_1_m`` [1/m] of the roof at the contact.
     Used on the model's own path (:func:`roll_up`) and on a simulation's records."""
     theta = np.asarray(theta, dtype=float)
@@ -340,13 +354,16 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
         step = normal * h / (2 * math.pi)
     height = r + 0.5 * h  # axis above the roof
     lifts = 1.0 if inp.lifts else 0.0
+    # per radian of the drive: on a convex roof the roll turns against the world by 1 + kappa r
+    # radians for each it winds (its contact's normal turns with it, kappa ds)
+    per = 1.0 / (1.0 + kappa * r) if inp.drive_frame == "world" else 1.0
     return {
-        "lift": (weight + inp.towed_mass_kg * G) * np.sin(a) * r,
-        "rolling": inp.rolling_resistance_k * normal * r,
-        "bending": inp.width_m * inp.bending_rigidity_Nm / (2.0 * r),
-        "pickup": lifts * inp.areal_density_kg_m2 * inp.width_m * G * np.cos(a) * r**2,
-        "curvature": lifts * weight * np.sin(a) * kappa * height * r,
-        "step": step,
+        "lift": per * (weight + inp.towed_mass_kg * G) * np.sin(a) * r,
+        "rolling": per * inp.rolling_resistance_k * normal * r,
+        "bending": per * inp.width_m * inp.bending_rigidity_Nm / (2.0 * r),
+        "pickup": per * lifts * inp.areal_density_kg_m2 * inp.width_m * G * np.cos(a) * r**2,
+        "curvature": per * lifts * weight * np.sin(a) * kappa * height * r,
+        "step": per * step,
         "radius_m": r,
         "drape_m": drape,
         "half_width_m": half,
@@ -385,7 +402,15 @@ def roll_up(inp: RollInputs, profile, *, release: bool = False, points_per_turn:
     rolled = np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(theta))])
     keep = rolled <= end + 1e-12
     keep[int(np.argmax(~keep)) if (~keep).any() else len(keep) - 1] = True  # the first point past the end
-    theta, rolled = theta[keep], rolled[keep]
+    theta, rolled, r = theta[keep], rolled[keep], r[keep]
+    kappa = _curvature(profile, inp.quilt_length_m - rolled)
+    drive = _drive_angle(inp, theta, kappa * r)
+    if inp.drive_frame == "world":
+        # evenly spaced in the drive's angle (so in time), as a run's records are
+        drive_even = np.linspace(0.0, drive[-1], len(drive))
+        theta = np.interp(drive_even, drive, theta)
+        rolled = np.interp(drive_even, drive, rolled)
+        drive = drive_even
     u = inp.quilt_length_m - rolled
     slope = profile.slope_rad(u)
     kappa = _curvature(profile, u)
@@ -395,9 +420,10 @@ def roll_up(inp: RollInputs, profile, *, release: bool = False, points_per_turn:
                                   shaft_mass_kg=inp.shaft_mass_kg, shaft_radius_m=inp.shaft_radius_m,
                                   thickness_m=inp.thickness_m, k=inp.rolling_resistance_k,
                                   towed_mass_kg=inp.towed_mass_kg)
-    t = inp.start_s + theta / inp.speed_rad_s
+    t = inp.start_s + drive / inp.speed_rad_s
     ch = {"t_s": t, "phase": np.zeros_like(t), "torque_Nm": up, "rolled_length_m": rolled,
-          "roll_radius_m": terms["radius_m"], "slope_deg": np.degrees(slope), "shaft_angle_deg": np.degrees(theta),
+          "roll_radius_m": terms["radius_m"], "slope_deg": np.degrees(slope), "shaft_angle_deg": np.degrees(drive),
+          "winding_angle_deg": np.degrees(theta),
           "theory_torque_Nm": eq13,
           **{f"torque_{c}_Nm": terms[c] for c in COMPONENTS},
           "contact_half_width_m": terms["half_width_m"], "sinkage_m": terms["sinkage_m"], "drape_m": terms["drape_m"]}

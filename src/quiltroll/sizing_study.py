@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from quiltroll import atomic, conditions, grid_error, plots, report, sizing, studies, theory, validation
+from quiltroll import atomic, conditions, grid_error, plots, report, roll_model, sizing, studies, theory, validation
 from quiltroll.machine import TubeSection
 from quiltroll.result import Result
 from quiltroll.scenario import Scenario
@@ -63,7 +63,42 @@ def condition_row(sc: Scenario, cond: conditions.Condition, res: Result) -> dict
         "static_holding_Nm": float(static["theory_torque_Nm"].max()),
         "released": s["stop_reason"] == "released",
         "stop": s["stop_reason"],
+        # the second method, on the same scenario (quiltroll.roll_model)
+        **_model_columns(s.get("roll_model"), float(smooth.max()) if len(smooth) else None),
     }
+
+
+def _model_columns(model: dict | None, peak_1s_Nm: float | None) -> dict:
+    """The semi-analytic roll's 1 s peak beside a condition's, and the simulation's over it."""
+    if not model:
+        return {"model_peak_1s_Nm": None, "sim_over_model": None}
+    return {"model_peak_1s_Nm": model["peak_1s_Nm"],
+            "sim_over_model": peak_1s_Nm / model["peak_1s_Nm"] if peak_1s_Nm is not None else None}
+
+
+QUICK_STOP = "semi-analytic"
+"""The ``stop`` of a quick sizing's condition (no simulation ran)."""
+
+
+def model_row(sc: Scenario, cond: conditions.Condition) -> tuple[dict, dict[str, np.ndarray]]:
+    """A condition's row from the semi-analytic roll alone (``quiltroll size --quick``): the keys of
+    :func:`condition_row` (no fitted k, no grid error: the model is converged by construction),
+    and the model's channels (roll-up and release)."""
+    from quiltroll.geometry import build_profile
+
+    ch = roll_model.roll_up(roll_model.RollInputs.from_scenario(sc), build_profile(sc.greenhouse, sc.base_dir),
+                            release=True)
+    m = roll_model.summarize(ch)
+    up = ch["phase"] == 0
+    one = studies.smoothed({k: v[up] for k, v in ch.items()}, 1.0)
+    static = theory.theory_curve(sc.replace(theory={"rolling_resistance_k": 0.0}))
+    row = {"condition": cond.name, "areal_density_kg_m2": sc.quilt.areal_density_kg_m2, "peak_Nm": m["peak_Nm"],
+           "peak_1s_Nm": m["peak_1s_Nm"], "peak_radius_m": float(ch["roll_radius_m"][up][int(np.argmax(one))]),
+           "peak_power_W": m["peak_1s_Nm"] * math.radians(sc.drive.speed_deg_s),
+           "theory_peak_Nm": m["max_theory_torque_Nm"], "k_fitted": None, "holding_Nm": m["holding_Nm"],
+           "static_holding_Nm": float(static["theory_torque_Nm"].max()), "released": True, "stop": QUICK_STOP,
+           "model_peak_1s_Nm": m["peak_1s_Nm"], "sim_over_model": None}
+    return with_grid_error(row, None, sc.n_rows, None), ch
 
 
 def with_grid_error(row: dict, coarse_row: dict | None, rows: int, coarse_rows: int | None) -> dict:
@@ -185,14 +220,18 @@ COMPANION = "~half_rows"
 
 def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition], jobs: int = 1,
          duration_s: float | None = None, scheduler: str | None = None, should_stop=None, on_done=None,
-         progress=None, pool=None, service_factor: float = sizing.SERVICE_FACTOR, layouts: tuple[str, ...] = sizing.LAYOUTS) -> SizingResult:
+         progress=None, pool=None, service_factor: float = sizing.SERVICE_FACTOR, layouts: tuple[str, ...] = sizing.LAYOUTS,
+         quick: bool = False) -> SizingResult:
     """Simulate ``base`` under each condition (roll-up, then release), size it for each layout and
     write ``sizing.csv``, ``sizing.json``, ``report.md`` and one torque figure per condition into
     ``out_dir`` (each condition's run in ``out_dir/NAME/``). The conditions run as
     :func:`quiltroll.studies.run_many` runs them (``jobs``, ``pool``, ``scheduler``, ``should_stop``,
-    ``on_done``, ``progress``)."""
+    ``on_done``, ``progress``). ``quick``: size from the semi-analytic roll alone
+    (:func:`model_row`), in seconds, with no simulation."""
     out = atomic.begin(out_dir)
     scs = {c.name: conditions.apply(base, c).replace(drive={"direction": "release"}) for c in conds}
+    if quick:
+        return _size_quick(out, base, conds, scs, service_factor, layouts)
     # each condition's companion on half the rows: the grid error of its 1 s peak
     coarse = {f"{name}{COMPANION}": grid_error.companion(sc) for name, sc in scs.items()}
     coarse = {k: v for k, v in coarse.items() if v is not None}
@@ -222,11 +261,31 @@ def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition],
     return SizingResult(rows, text, results, stopped, not_run)
 
 
-def _report(out, base, conds, rows, text, service_factor, stopped, not_run) -> None:
+def _size_quick(out: Path, base: Scenario, conds, scs: dict, service_factor: float, layouts) -> SizingResult:
+    rows = []
+    for c in conds:
+        row, ch = model_row(scs[c.name], c)
+        plots.save(plots.torque_figure(theory.theory_curve(scs[c.name]), title=f"{c.name}: semi-analytic roll", model=ch),
+                   out / f"torque_{c.name}.png")
+        rows += layout_rows(scs[c.name], row, service_factor, layouts)
+    text = answer(base, rows) + (" Quick: from the semi-analytic roll (quiltroll.roll_model), no simulation; "
+                                 "`quiltroll size` confirms it.")
+    with atomic.replacing(out / "sizing.csv") as tmp:
+        pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.6g")
+    info = {"answer": text, "quick": True, "service_factor": service_factor, "conditions": [asdict(c) for c in conds],
+            "layouts": list(layouts), "rows": rows, "interrupted": [], "not_run": []}
+    atomic.write_text(out / "sizing.json", json.dumps(info, indent=2) + "\n")
+    _report(out, base, conds, rows, text, service_factor, [], [], quick=True)
+    return SizingResult(rows, text, {}, [], [])
+
+
+def _report(out, base, conds, rows, text, service_factor, stopped, not_run, quick: bool = False) -> None:
     cols = [("condition", "condition", ""), ("layout", "layout", ""), ("peak_Nm", "peak [N m]", ".1f"),
             ("peak_1s_Nm", "1 s peak [N m]", ".1f"), ("grid_error_1s_Nm", "grid error [N m]", ".1f"),
             ("design_Nm", "design: 1 s peak + grid error [N m]", ".1f"), ("peak_power_W", "peak power [W]", ".0f"),
-            ("theory_peak_Nm", "theory peak [N m]", ".1f"), ("k_fitted", "fitted k", ".3f"),
+            ("theory_peak_Nm", "theory peak [N m]", ".1f"),
+            ("model_peak_1s_Nm", "semi-analytic 1 s peak [N m]", ".1f"), ("sim_over_model", "simulation / model", ".2f"),
+            ("k_fitted", "fitted k", ".3f"),
             ("motor_torque_Nm", "per motor [N m]", ".1f"), ("motor_kW", "motor [kW]", "g"),
             ("motors", "motors", ""), ("shaft_safety_factor", "shaft safety", ".1f"),
             ("shaft_twist_deg", "twist [deg]", ".2f"), ("edge_lag_mm", "edge lag [mm]", ".0f"), ("holding_Nm", "holding, moving [N m]", ".1f"),
@@ -236,8 +295,11 @@ def _report(out, base, conds, rows, text, service_factor, stopped, not_run) -> N
     figs = "\n\n".join(f"![{c.name}](torque_{c.name}.png)" for c in conds if any(r["condition"] == c.name for r in rows))
     report.write(out / "report.md", "Sizing", [
         ("Answer", text + cut),
-        ("Table", f"Service factor {service_factor:g} on the design torque (the 1 s peak plus its grid error: "
-                  f"the change from a companion run on half the rows, quiltroll.grid_error); motors from the IEC 60072-1 series through "
+        ("Table", (f"Service factor {service_factor:g} on the design torque (quick: the semi-analytic roll's 1 s peak, "
+                   f"quiltroll.roll_model, no simulation)" if quick else
+                   f"Service factor {service_factor:g} on the design torque (the 1 s peak plus its grid error: "
+                   f"the change from a companion run on half the rows, quiltroll.grid_error)")
+                  + f"; motors from the IEC 60072-1 series through "
                   f"the gearbox's efficiency {base.motor.efficiency:g}; shaft torsion for an evenly spread quilt "
                   f"(quiltroll.sizing).\n\n" + report.md_table(rows, cols)),
         ("Torque per condition", figs or "no condition ran"),
