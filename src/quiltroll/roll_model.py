@@ -43,7 +43,7 @@ POINTS_PER_TURN = 720
 NEWTON_STEPS = 12
 """Newton steps of :func:`support`'s axis height (the carried load then matches to ~1e-12)."""
 
-SUPPORT_POINTS = 241
+SUPPORT_POINTS = 121
 """Points across the contact patch of :func:`support` (the patch and the step's ramp)."""
 
 COMPONENTS = ("lift", "rolling", "bending", "pickup", "curvature", "step")
@@ -64,7 +64,9 @@ class RollInputs:
     layers wound over it so far, together (``n D`` for ``n`` layers, unbonded), or ``"layer"``
     the one being wound (``D``); ``drive_frame`` what the drive angle is measured against:
     ``"world"`` (as the simulation drives the shaft) or ``"track"`` (a motor frame that tilts
-    with the roof's slope, as Eq. 13 counts it); ``speed_rad_s`` drive speed [rad/s]; ``start_s`` time of
+    with the roof's slope, as Eq. 13 counts it); ``bed`` the felt pressed under the roll: ``"outer"``
+    the layer being wound and the roll's outer layer, ``"stack"`` every layer of the roll in series
+    (as rigid fragments, which do not spread the load with depth, press them); ``speed_rad_s`` drive speed [rad/s]; ``start_s`` time of
     the start (half the speed ramp) [s]; ``stop_margin_m`` quilt left unwound [m]; ``lifts``
     whether the pickup and curvature lifts count; ``step`` whether the layer's step is climbed
     once per turn (else its work is spread evenly)."""
@@ -84,6 +86,7 @@ class RollInputs:
     draping_length_m: float | None = None
     draping: str = "stack"
     drive_frame: str = "world"
+    bed: str = "outer"
     start_s: float = 0.0
     stop_margin_m: float = 0.0
     lifts: bool = True
@@ -331,7 +334,7 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
     weight = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * rolled) * G
     normal = weight * np.cos(a)
     load = normal / inp.width_m
-    foundation = h + h_prev
+    foundation = h + (h_prev if inp.bed == "outer" else r_surf - inp.shaft_radius_m)
     ec, b = inp.compression_modulus_Pa, inp.compression_exponent
     r = midline_radius_m(inp, theta, turns)
     # the patch without the step (cheaply, for the channels), and with it where a step is within reach
@@ -486,8 +489,8 @@ def quasi_static(inp: RollInputs, ch: dict[str, np.ndarray]) -> dict:
         climb = (2 * half + drape) / (inp.speed_rad_s * r)
         load = mass * G * math.cos(a) / inp.width_m
         e = [float(support(r, 0.0, 1.0, 0.0, -1.0, 0.0, q, 2 * h, inp.compression_modulus_Pa,
-                           inp.compression_exponent)["sinkage_m"]) for q in (load, 1.01 * load)]
-        stiffness = 0.01 * load * inp.width_m / (e[1] - e[0])
+                           inp.compression_exponent, points=1001)["sinkage_m"]) for q in (0.9 * load, 1.1 * load)]
+        stiffness = 0.2 * load * inp.width_m / (e[1] - e[0])
         bounce = 2 * math.pi * math.sqrt(mass / stiffness)
     else:
         climb = (max(drape / r, math.acos(r / (r + h)))) / inp.speed_rad_s
