@@ -102,8 +102,17 @@ def test_cli_bad_duration_exit_2(tmp_path, capsys):
 
 
 def test_cli_theory_writes_outputs(tmp_path, capsys):
+    """Eq. 13's curve and the semi-analytic roll's beside it: every term the roll adds (bending, lifts,
+    the step) is a cost, so its 1 s peak lies above Eq. 13's peak on the same roof."""
+    import json
+
+    import pandas as pd
+
     assert cli.main(["theory", "--out", str(tmp_path)]) == 0
-    assert {p.name for p in tmp_path.iterdir()} == {"theory.csv", "theory.png", "scenario.toml"}
+    assert {p.name for p in tmp_path.iterdir()} == {"theory.csv", "theory.png", "scenario.toml", "roll_model.csv",
+                                                   "roll_model.json"}
+    eq13 = pd.read_csv(tmp_path / "theory.csv")["theory_torque_Nm"].max()
+    assert json.loads((tmp_path / "roll_model.json").read_text())["peak_1s_Nm"] > eq13
 
 
 def test_reduced_grid_needs_a_symmetric_case():
