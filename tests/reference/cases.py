@@ -153,7 +153,11 @@ def run_case(name: str, twin: str | None = None):
 
 
 def summary_text(summary: dict) -> str:
-    return json.dumps({k: v for k, v in summary.items() if k not in VOLATILE}, sort_keys=True)
+    """The summary without its wall times (:data:`VOLATILE`, at any depth: ``roll_model.wall_s``)."""
+    def keep(v):
+        return {k: keep(x) for k, x in v.items() if k not in VOLATILE} if isinstance(v, dict) else v
+
+    return json.dumps(keep(summary), sort_keys=True)
 
 
 def flat(value, key: str = "") -> dict:
