@@ -225,3 +225,56 @@ def test_calibrate_quilt_recovers_a_planted_quilt(tmp_path):
     fit = tomllib.loads((tmp_path / "out" / "quilt_fit.toml").read_text())
     assert fit["theory"]["rolling_resistance_k"] == pytest.approx(0.08, abs=3e-3)
     assert fit["quilt"]["compression_modulus_Pa"] == pytest.approx(8000.0, rel=0.15)
+
+
+def test_on_level_ground_the_drive_only_lifts():
+    """On a level floor (no slope, no curvature) with a rigid quilt and no bending the drive only
+    lifts: the quilt from the floor (its midline h/2 up) to the axis, and the axis by a layer per
+    turn. Its work is the potential energy gained, computed from the end state, to 1e-3."""
+    sc = _default()
+    level = RoofProfile(np.array([[6.0, 0.0], [0.0, 0.0]]), apron_m=0.0)
+    inp = _inputs(sc, bending_rigidity_Nm=0.0, rolling_resistance_k=0.0, quilt_length_m=2.0).rigid()
+    ch = rm.roll_up(inp, level, points_per_turn=5760)   # a sharp step: the trapezoid rule needs it fine
+    work = integrate.trapezoid(ch["torque_Nm"], np.radians(ch["shaft_angle_deg"]))
+    s_end, r_end = ch["rolled_length_m"][-1], ch["roll_radius_m"][-1]
+    axis_end, axis_0 = r_end + 0.0075, 0.033 + 0.015      # the axis over the floor: midline + h/2
+    quilt = inp.areal_density_kg_m2 * 3.0 * s_end
+    gain = G * (16.08 * (axis_end - axis_0) + quilt * (axis_end - 0.0075))
+    assert work == pytest.approx(gain, rel=1e-3)
+
+
+def test_draping_lengths_by_a_second_method():
+    """The two draping lengths, each from the beam it comes from, solved numerically here.
+
+    Lifted off: a plate (rigidity D) pressed by p onto a rigid base, lifted s at its end, leaves the
+    base where it lies flat with no moment; its curvature M / D integrated twice (quadrature) from
+    there gives the lift, so the length is the root of lift(a) = s. On the felt: a plate on a Winkler
+    bed k = E_c / h under a line load bends as exp(-beta x)(cos + sin)(beta x), solved here as the
+    boundary-value problem D w'''' + k w = 0; its first zero lies at 3/4 of pi / beta."""
+    from scipy.integrate import solve_bvp
+
+    d, h, p, s = 0.02, 0.015, 1500.0, 0.015
+
+    def lift(a):  # the end's height over the tangent at the lift-off point x = a (load p a / 2 at x = 0)
+        return integrate.quad(lambda x: (p * a / 2 * x - p * x * x / 2) * x / d, 0.0, a)[0]
+
+    a = optimize.brentq(lambda a: lift(a) - s, 1e-4, 1.0)
+    assert float(rm.draping_length_m(d, h, math.inf, s, p)) == pytest.approx(a, rel=1e-6)
+
+    ec = 5000.0
+    k = ec / h
+    span = 1.0
+
+    def rhs(x, y):
+        return np.vstack([y[1], y[2], y[3], -k / d * y[0]])
+
+    def bc(y0, y1):  # symmetric about the load: w'(0) = 0, D w'''(0) = -1/2; flat and still far away
+        return np.array([y0[1], d * y0[3] + 0.5, y1[0], y1[1]])
+
+    x = np.linspace(0.0, span, 2001)
+    sol = solve_bvp(rhs, bc, x, np.zeros((4, x.size)), tol=1e-8, max_nodes=200000)
+    w = sol.sol(x)[0]
+    i = int(np.argmax(np.sign(w) != np.sign(w[0])))
+    zero = x[i - 1] - w[i - 1] * (x[i] - x[i - 1]) / (w[i] - w[i - 1])
+    on_felt = float(rm.draping_length_m(d, h, ec, s, 1e12))   # a huge pressure: the felt's length rules
+    assert on_felt == pytest.approx(4.0 * zero / 3.0, rel=2e-3)

@@ -340,7 +340,7 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
     # the patch without the step (cheaply, for the channels), and with it where a step is within reach
     flat = support(r_surf, 0.0, 1.0, 0.0, -1.0, 0.0, load, foundation, ec, b, points=61)
     x_c = np.zeros_like(r)
-    half, sink = flat["half_width_m"].copy(), flat["sinkage_m"].copy()
+    half, sink, rise = flat["half_width_m"].copy(), flat["sinkage_m"].copy(), flat["rise_m"].copy()
     if inp.step:
         step_psi = 2 * math.pi * (n + 1) - theta
         # ahead, the raised surface meets the bed where it is within the sinkage plus a step of
@@ -351,11 +351,13 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
         if near.any():
             sup = support(r_surf[near], h[near], step_psi[near], h_prev[near], step_psi[near] - 2 * math.pi, drape[near],
                           load[near], foundation[near], ec, b)
-            x_c[near], half[near], sink[near] = sup["x_c_m"], sup["half_width_m"], sup["sinkage_m"]
+            x_c[near], half[near], sink[near], rise[near] = sup["x_c_m"], sup["half_width_m"], sup["sinkage_m"], sup["rise_m"]
         step = normal * x_c
     else:
         step = normal * h / (2 * math.pi)
-    height = r + 0.5 * h  # axis above the roof
+    # the axis above the roof: above the bed's free surface, plus the layer being wound on the roof
+    # (it rises through a climb while the surface at the bottom is still the lower one)
+    height = rise + h if inp.step else r + 0.5 * h
     lifts = 1.0 if inp.lifts else 0.0
     # per radian of the drive: on a convex roof the roll turns against the world by 1 + kappa r
     # radians for each it winds (its contact's normal turns with it, kappa ds)
@@ -364,7 +366,8 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
         "lift": per * (weight + inp.towed_mass_kg * G) * np.sin(a) * r,
         "rolling": per * inp.rolling_resistance_k * normal * r,
         "bending": per * inp.width_m * inp.bending_rigidity_Nm / (2.0 * r),
-        "pickup": per * lifts * inp.areal_density_kg_m2 * inp.width_m * G * np.cos(a) * r**2,
+        # the quilt wound per radian, r, lifted from its midline on the roof to the axis
+        "pickup": per * lifts * inp.areal_density_kg_m2 * inp.width_m * G * np.cos(a) * r * (height - 0.5 * h),
         "curvature": per * lifts * weight * np.sin(a) * kappa * height * r,
         "step": per * step,
         "radius_m": r,
