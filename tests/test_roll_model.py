@@ -25,6 +25,20 @@ def _inputs(sc, **over):
     return rm.RollInputs.from_scenario(sc, **over)
 
 
+def _outer_layer(ch, slope_rad: float):
+    """The partly wound outer layer at the end of a roll-up: the quilt in it [m] and the height [m] of
+    its centre of mass over the axis. It is an arc of the turn's angle phi up the roll's back from the
+    bottom, radius r: its centroid lies at r (-(1 - cos phi) / phi, -sin(phi) / phi) in the roof's
+    frame (along the slope uphill, along the normal), by integration."""
+    wind = np.radians(ch["winding_angle_deg"])
+    phi = wind[-1] % (2 * math.pi)
+    start = np.interp(wind[-1] - phi, wind, ch["rolled_length_m"])
+    r = ch["roll_radius_m"][-1]
+    along = -r * integrate.quad(lambda f: math.sin(f), 0.0, phi)[0] / phi
+    normal = -r * integrate.quad(lambda f: math.cos(f), 0.0, phi)[0] / phi
+    return ch["rolled_length_m"][-1] - start, along * math.sin(slope_rad) + normal * math.cos(slope_rad)
+
+
 def _plane(slope_deg: float, length_m: float = 6.0) -> RoofProfile:
     """A straight roof of constant slope (no curvature), no apron."""
     a = math.radians(slope_deg)
@@ -133,9 +147,10 @@ def test_drive_work_is_the_potential_gained(felt):
     On Table 2 case 4's 2 m quilt, which lies on the arc roof only: where the roll crosses the
     roof's foot from the apron, the model (like Eq. 13) tilts it to the roof's slope as its contact
     passes the foot, which overstates the work by about W Y (1 - cos a_foot), 1 % on the default
-    (docs/roll_model.md). The tolerance: the step's half-sine ramp does about 5 % less than the
-    N h of lifting the axis by a layer (the rolling over the ramp is taken at the bottom's radius),
-    0.3 % of the whole."""
+    (docs/roll_model.md). The tolerance: over a step's ramp the roll is taken to travel its
+    midline radius at the bottom per radian, where a rolling non-circular profile travels about
+    its contact's radius; measured, a 5 cm ramp leaves the work 0.37 % short of the gain (a sharp
+    step 0.015 % on a plane, 0.07 % on this arc); here 0.22 %."""
     sc = _default(compression_modulus_Pa=felt, length_m=2.0)
     inp = _inputs(sc, rolling_resistance_k=0.0)
     prof = build_profile(sc.greenhouse, sc.base_dir)
@@ -153,42 +168,44 @@ def test_drive_work_is_the_potential_gained(felt):
     z1 = axis_z(lq - s_end, r_end, h_end)
     u = np.linspace(lq - s_end, lq, 4001)
     laid = prof.point(u)[:, 1] + 0.0075 * prof.normal(u)[:, 1]
-    gain = G * (inp.shaft_mass_kg * (z1 - z0) + rho * width * integrate.trapezoid(z1 - laid, u))
+    partial, dz = _outer_layer(ch, math.radians(ch["slope_deg"][-1]))
+    gain = G * (inp.shaft_mass_kg * (z1 - z0) + rho * width * (integrate.trapezoid(z1 - laid, u) + partial * dz))
     bend = integrate.trapezoid(width * inp.bending_rigidity_Nm / (2 * ch["roll_radius_m"] ** 2), ch["rolled_length_m"])
-    assert work == pytest.approx(gain + bend, rel=4e-3)
+    assert work == pytest.approx(gain + bend, rel=3e-3)
 
 
 def test_world_drive_turns_more_on_a_convex_roof():
     """Against the world the drive turns, per radian wound, 1 + kappa r radians on a roof of
     curvature kappa (the contact's normal turns by kappa ds): over a roll-up on the arc roof the
     extra turn is the change of the roof's slope between the first and the last contact on the
-    arc, and the work is the same in both frames."""
+    arc, and midway the torque is the track frame's over 1 + r / R_arc."""
     sc = _default(length_m=2.0)
     prof = build_profile(sc.greenhouse, sc.base_dir)
     world = rm.roll_up(_inputs(sc), prof)
     track = rm.roll_up(_inputs(sc, drive_frame="track"), prof)
     extra = math.radians(world["shaft_angle_deg"][-1] - world["winding_angle_deg"][-1])
     assert extra == pytest.approx(math.radians(world["slope_deg"][0] - world["slope_deg"][-1]), rel=2e-3)
-    w_world = integrate.trapezoid(world["torque_Nm"], np.radians(world["shaft_angle_deg"]))
-    w_track = integrate.trapezoid(track["torque_Nm"], np.radians(track["shaft_angle_deg"]))
-    assert w_world == pytest.approx(w_track, rel=1e-3)
+    # and the torque against the world is the track frame's over 1 + kappa r, kappa = 1 / (the arc's radius)
+    arc = prof.arc.radius_m
+    mid = len(world["t_s"]) // 2
+    kr = world["roll_radius_m"][mid] / arc
+    tq_track = np.interp(world["rolled_length_m"][mid], track["rolled_length_m"], track["torque_Nm"])
+    assert world["torque_Nm"][mid] == pytest.approx(tq_track / (1 + kr), rel=2e-3)
 
 
 def test_converged_by_construction():
-    """The 1 s peak and the mean move by under 0.1 % when the drive-angle grid or the patch's points
-    are doubled (the felt default)."""
+    """The 1 s peak and the mean move by under 0.1 % when the drive-angle grid or the patches' points
+    (the climb's and the round roll's) are doubled (the felt default)."""
     sc = _default(compression_modulus_Pa=5000.0)
     inp, prof = _inputs(sc), build_profile(sc.greenhouse, sc.base_dir)
     base = rm.summarize(rm.roll_up(inp, prof))
     finer = rm.summarize(rm.roll_up(inp, prof, points_per_turn=2 * rm.POINTS_PER_TURN))
-    old = rm.SUPPORT_POINTS
+    old = rm.SUPPORT_POINTS, rm.FLAT_POINTS
     try:
-        rm.SUPPORT_POINTS = 2 * old - 1
-        rm.support.__defaults__ = (rm.SUPPORT_POINTS,)
+        rm.SUPPORT_POINTS, rm.FLAT_POINTS = 2 * old[0] - 1, 2 * old[1] - 1
         dense = rm.summarize(rm.roll_up(inp, prof))
     finally:
-        rm.SUPPORT_POINTS = old
-        rm.support.__defaults__ = (old,)
+        rm.SUPPORT_POINTS, rm.FLAT_POINTS = old
     for other in (finer, dense):
         for key in ("peak_1s_Nm", "mean_torque_Nm"):
             assert other[key] == pytest.approx(base[key], rel=1e-3)
@@ -224,13 +241,14 @@ def test_calibrate_quilt_recovers_a_planted_quilt(tmp_path):
     assert rc == 0
     fit = tomllib.loads((tmp_path / "out" / "quilt_fit.toml").read_text())
     assert fit["theory"]["rolling_resistance_k"] == pytest.approx(0.08, abs=3e-3)
-    assert fit["quilt"]["compression_modulus_Pa"] == pytest.approx(8000.0, rel=0.15)
+    assert fit["quilt"]["compression_modulus_Pa"] == pytest.approx(8000.0, rel=0.05)
 
 
 def test_on_level_ground_the_drive_only_lifts():
     """On a level floor (no slope, no curvature) with a rigid quilt and no bending the drive only
-    lifts: the quilt from the floor (its midline h/2 up) to the axis, and the axis by a layer per
-    turn. Its work is the potential energy gained, computed from the end state, to 1e-3."""
+    lifts: the quilt from the floor (its midline h/2 up) onto the roll, and the axis by a layer per
+    turn. Its work is the potential energy gained, computed from the end state (whole turns at the
+    axis, the partly wound outer layer at its centroid), to 1e-3."""
     sc = _default()
     level = RoofProfile(np.array([[6.0, 0.0], [0.0, 0.0]]), apron_m=0.0)
     inp = _inputs(sc, bending_rigidity_Nm=0.0, rolling_resistance_k=0.0, quilt_length_m=2.0).rigid()
@@ -239,7 +257,8 @@ def test_on_level_ground_the_drive_only_lifts():
     s_end, r_end = ch["rolled_length_m"][-1], ch["roll_radius_m"][-1]
     axis_end, axis_0 = r_end + 0.0075, 0.033 + 0.015      # the axis over the floor: midline + h/2
     quilt = inp.areal_density_kg_m2 * 3.0 * s_end
-    gain = G * (16.08 * (axis_end - axis_0) + quilt * (axis_end - 0.0075))
+    partial, dz = _outer_layer(ch, 0.0)
+    gain = G * (16.08 * (axis_end - axis_0) + quilt * (axis_end - 0.0075) + inp.areal_density_kg_m2 * 3.0 * partial * dz)
     assert work == pytest.approx(gain, rel=1e-3)
 
 
@@ -278,3 +297,18 @@ def test_draping_lengths_by_a_second_method():
     zero = x[i - 1] - w[i - 1] * (x[i] - x[i - 1]) / (w[i] - w[i - 1])
     on_felt = float(rm.draping_length_m(d, h, ec, s, 1e12))   # a huge pressure: the felt's length rules
     assert on_felt == pytest.approx(4.0 * zero / 3.0, rel=2e-3)
+
+
+@pytest.mark.parametrize("radius, load, bed, ec", [(0.15, 260.0, 0.03, 5000.0), (0.15, 260.0, 0.03, 200.0),
+                                                  (0.05, 60.0, 0.015, 50000.0), (0.3, 2000.0, 0.06, 5000.0)])
+def test_the_bed_carries_the_load(radius, load, bed, ec):
+    """The felt bed's pressure at the axis height the solver found, integrated here by the trapezoid
+    rule on a grid 1600x finer, carries the roll's load to 1e-3 (a step in the patch or not; the
+    12 Newton steps of before left it 3-4 % short on the first case)."""
+    for step in (0.0, 0.015):
+        sup = rm.support(radius, step, 0.05, 0.0, -3.0, 0.05, load, bed, ec, 0.3, points=4001)
+        psi = np.linspace(-0.6, 0.6, 200001)
+        surf = rm._surface(psi, radius, step, 0.05, 0.0, -3.0, 0.05)
+        xi, low = surf * np.sin(psi), surf * np.cos(psi)
+        p = felt_law.pressure_Pa((low - float(sup["rise_m"])) / bed, ec, 0.3)
+        assert integrate.trapezoid(p, xi) == pytest.approx(load, rel=1e-3)

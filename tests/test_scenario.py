@@ -102,8 +102,9 @@ def test_cli_bad_duration_exit_2(tmp_path, capsys):
 
 
 def test_cli_theory_writes_outputs(tmp_path, capsys):
-    """Eq. 13's curve and the semi-analytic roll's beside it: every term the roll adds (bending, lifts,
-    the step) is a cost, so its 1 s peak lies above Eq. 13's peak on the same roof."""
+    """Eq. 13's curve and the semi-analytic roll's beside it: the roll adds costs Eq. 13 leaves out
+    (bending, lifts, the step's climb, 6-8 % of Eq. 13's peak and more), against which its drive
+    frame saves only 1 + kappa r (under 4 %), so its 1 s peak lies above Eq. 13's peak."""
     import json
 
     import pandas as pd

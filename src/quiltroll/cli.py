@@ -344,7 +344,7 @@ def _cmd_theory(args) -> int:
           f"{figures['t_at_peak_1s_s']:.1f} s, slope {figures['slope_at_peak_1s_deg']:.1f} deg "
           f"({figures['peak_1s_Nm'] / curve['theory_torque_Nm'][i]:.2f} x Eq. 13's peak); mean "
           f"{figures['mean_torque_Nm']:.2f} N m; rigid-step bound {figures['rigid_step_bound_Nm']:.2f} N m; a step's "
-          f"climb {figures['climb_s']:.1f} s against the roll's swing of {figures['pendulum_s']:.2f} s -> {out}")
+          f"climb {figures['climb_s']:.1f} s, its inertia {figures['inertia_over_weight']:.1e} of the weight (quasi-static) -> {out}")
     return 0
 
 

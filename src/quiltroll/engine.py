@@ -142,7 +142,11 @@ class Run:
         channels = roll_model.on_records(channels, sc)
         summary = roll_summary(channels, sc.numerics.record_interval_s)
         summary.update(self._run_figures(channels))
-        summary["roll_model"] = roll_model.compared(roll_model.figures(sc), summary)
+        try:  # the second method must not cost a finished run its results
+            summary["roll_model"] = roll_model.compared(roll_model.figures(sc), summary)
+        except Exception as exc:  # noqa: BLE001 -- reported, the run's own figures kept
+            summary["roll_model"] = None
+            summary["warnings"].append(f"the semi-analytic roll failed ({type(exc).__name__}: {exc})")
         if sc.drive.direction == "release":
             summary["release"] = summarize_release(channels)
         if st.double and len(channels["t_s"]):

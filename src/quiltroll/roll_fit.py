@@ -55,30 +55,36 @@ def fit_quilt(t_s, torque_Nm, sc, fields: tuple[str, ...] = tuple(FIELDS), max_s
         ch = roll_model.roll_up(inp, profile)
         return ch["t_s"], ch["torque_Nm"]
 
-    t0, y0 = model(base)
-    shift = best_shift_s(t_meas, tq_meas, t0, y0, max_shift_s, GRID_S)
-    lo, hi = max(t0[0], t_meas[0] + shift), min(t0[-1], t_meas[-1] + shift)
-    if hi - lo < 2.0:
-        raise ValueError("the measured curve and the model overlap by less than 2 s")
-    grid = np.arange(lo, hi, GRID_S)
-    target = _mean_1s(grid, np.interp(grid, t_meas + shift, tq_meas))
-
     def inputs(x):
         vals = {}
         for f, v in zip(fields, x):
             vals[f] = 10.0**v if f == "compression_modulus_Pa" else v
         return replace(base, **vals), vals
 
-    def residual(x):
-        t, y = model(inputs(x)[0])
-        return _mean_1s(grid, np.interp(grid, t, y)) - target
-
-    x0 = [math.log10(getattr(base, f)) if f == "compression_modulus_Pa" else getattr(base, f) for f in fields]
     bounds = ([math.log10(FIELDS[f][0]) if f == "compression_modulus_Pa" else FIELDS[f][0] for f in fields],
               [math.log10(FIELDS[f][1]) if f == "compression_modulus_Pa" else FIELDS[f][1] for f in fields])
-    x0 = np.clip(x0, bounds[0], bounds[1])
-    before = float(np.sqrt(np.mean(residual(x0) ** 2)))
-    sol = optimize.least_squares(residual, x0, bounds=bounds, x_scale="jac", diff_step=1e-3)
+    x = np.clip([math.log10(getattr(base, f)) if f == "compression_modulus_Pa" else getattr(base, f) for f in fields],
+                bounds[0], bounds[1])
+    before = None
+    # twice: the shift from the model as it stands, then the fit on it (the second pass starts from the
+    # first fit, so its shift no longer carries the starting model's error)
+    for _ in range(2):
+        t0, y0 = model(inputs(x)[0])
+        shift = best_shift_s(t_meas, tq_meas, t0, y0, max_shift_s, GRID_S / 5)
+        lo, hi = max(t0[0], t_meas[0] + shift), min(t0[-1], t_meas[-1] + shift)
+        if hi - lo < 2.0:
+            raise ValueError("the measured curve and the model overlap by less than 2 s")
+        grid = np.arange(lo, hi, GRID_S)
+        target = _mean_1s(grid, np.interp(grid, t_meas + shift, tq_meas))
+
+        def residual(xx):
+            t, y = model(inputs(xx)[0])
+            return _mean_1s(grid, np.interp(grid, t, y)) - target
+
+        if before is None:
+            before = float(np.sqrt(np.mean(residual(x) ** 2)))
+        sol = optimize.least_squares(residual, x, bounds=bounds, x_scale="jac", diff_step=1e-3)
+        x = sol.x
     _, vals = inputs(sol.x)
     lines = []
     if "compression_modulus_Pa" in vals:

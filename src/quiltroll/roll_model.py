@@ -40,11 +40,18 @@ POINTS_PER_TURN = 720
 """Drive angles per turn of the roll [-] (0.5 deg): the 1 s peak moves by under 0.1 % when doubled
 (tests/test_roll_model.py)."""
 
-NEWTON_STEPS = 12
-"""Newton steps of :func:`support`'s axis height (the carried load then matches to ~1e-12)."""
+NEWTON_STEPS = 80
+"""Most Newton steps of :func:`support`'s axis height (each kept inside a shrinking bracket)."""
+
+NEWTON_TOL = 1e-10
+"""The load the bed carries matches the roll's to this fraction (tests/test_roll_model.py)."""
 
 SUPPORT_POINTS = 121
 """Points across the contact patch of :func:`support` (the patch and the step's ramp)."""
+
+FLAT_POINTS = 61
+"""Points across the patch of the round roll (no step within reach), for the sinkage and the axis's
+height there."""
 
 COMPONENTS = ("lift", "rolling", "bending", "pickup", "curvature", "step")
 """The torque's terms, each a channel ``torque_<name>_Nm``."""
@@ -91,6 +98,15 @@ class RollInputs:
     stop_margin_m: float = 0.0
     lifts: bool = True
     step: bool = True
+
+    def __post_init__(self):
+        for name, allowed in (("draping", ("stack", "layer")), ("drive_frame", ("world", "track")),
+                              ("bed", ("outer", "stack"))):
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"RollInputs.{name} must be one of {allowed}; got {getattr(self, name)!r}")
+        if not 0.0 <= self.stop_margin_m < self.quilt_length_m:
+            raise ValueError(f"RollInputs.stop_margin_m must be in [0, {self.quilt_length_m}) m (the quilt's length); "
+                             f"got {self.stop_margin_m}")
 
     @classmethod
     def from_scenario(cls, sc, **overrides) -> RollInputs:
@@ -187,7 +203,7 @@ def _surface(psi, radius_m, step_m, step_psi, prev_m, prev_psi, drape_m):
 
 
 def support(radius_m, step_m, step_psi, prev_m, prev_psi, drape_m, load_N_m, foundation_m, modulus_Pa: float,
-            exponent: float, points: int = SUPPORT_POINTS) -> dict[str, np.ndarray]:
+            exponent: float, points: int | None = None) -> dict[str, np.ndarray]:
     """Where the roof carries the roll (arrays of equal shape, one value per state).
 
     The roll's surface (:func:`_surface`) is pressed onto a felt foundation of free thickness
@@ -210,7 +226,7 @@ def support(radius_m, step_m, step_psi, prev_m, prev_psi, drape_m, load_N_m, fou
         deep = 0.0
     reach = (np.sqrt(2.0 * r * (deep + hs + hp)) + dr) / r
     span = np.minimum(np.pi / 2, 1.2 * reach)
-    u = np.linspace(-1.0, 1.0, points)[None, :]
+    u = np.linspace(-1.0, 1.0, points or SUPPORT_POINTS)[None, :]
     psi = span * u
     if not math.isfinite(modulus_Pa):
         # the lowest point, the step's corner included exactly
@@ -239,6 +255,8 @@ def support(radius_m, step_m, step_psi, prev_m, prev_psi, drape_m, load_N_m, fou
     y = top - np.minimum(deep, 0.5 * tf)   # the linear bed's sinkage: Newton starts near the answer
     for _ in range(NEWTON_STEPS):
         _, f, df = carried(y)
+        if np.all(np.abs(f - load) <= NEWTON_TOL * load):
+            break
         over = f > load
         lo = np.where(over, y, lo)
         hi = np.where(over, hi, y)
@@ -329,6 +347,7 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
     turns = _layers(inp, theta)
     r_n, h_n, _, d_n = turns
     n = np.clip((theta // (2 * math.pi)).astype(int), 0, len(r_n) - 1)
+    phi = theta - 2 * math.pi * n
     r_surf, h, drape = r_n[n], h_n[n], d_n[n]
     h_prev = np.where(n > 0, h_n[np.maximum(n - 1, 0)], 0.0)
     weight = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * rolled) * G
@@ -338,7 +357,7 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
     ec, b = inp.compression_modulus_Pa, inp.compression_exponent
     r = midline_radius_m(inp, theta, turns)
     # the patch without the step (cheaply, for the channels), and with it where a step is within reach
-    flat = support(r_surf, 0.0, 1.0, 0.0, -1.0, 0.0, load, foundation, ec, b, points=61)
+    flat = support(r_surf, 0.0, 1.0, 0.0, -1.0, 0.0, load, foundation, ec, b, points=FLAT_POINTS)
     x_c = np.zeros_like(r)
     half, sink, rise = flat["half_width_m"].copy(), flat["sinkage_m"].copy(), flat["rise_m"].copy()
     if inp.step:
@@ -358,6 +377,7 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
     # the axis above the roof: above the bed's free surface, plus the layer being wound on the roof
     # (it rises through a climb while the surface at the bottom is still the lower one)
     height = rise + h if inp.step else r + 0.5 * h
+    psi_c = np.arcsin(np.clip(x_c / r, -1.0, 1.0))
     lifts = 1.0 if inp.lifts else 0.0
     # per radian of the drive: on a convex roof the roll turns against the world by 1 + kappa r
     # radians for each it winds (its contact's normal turns with it, kappa ds)
@@ -366,11 +386,16 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
         "lift": per * (weight + inp.towed_mass_kg * G) * np.sin(a) * r,
         "rolling": per * inp.rolling_resistance_k * normal * r,
         "bending": per * inp.width_m * inp.bending_rigidity_Nm / (2.0 * r),
-        # the quilt wound per radian, r, lifted from its midline on the roof to the axis
-        "pickup": per * lifts * inp.areal_density_kg_m2 * inp.width_m * G * np.cos(a) * r * (height - 0.5 * h),
+        # the layer being wound, an arc of the turn's angle phi up the roll's back from where the
+        # quilt meets the roll (the support's point, psi_c ahead of the bottom): its weight's moment
+        # about the axis (a full turn is balanced; over a turn it lifts the quilt from the roof to
+        # the axis, rho L g r^2 cos a)
+        "pickup": per * lifts * inp.areal_density_kg_m2 * inp.width_m * G * r**2
+                  * (np.cos(psi_c + a) - np.cos(phi - psi_c - a)),
         "curvature": per * lifts * weight * np.sin(a) * kappa * height * r,
         "step": per * step,
         "radius_m": r,
+        "support_offset_m": x_c if inp.step else np.zeros_like(r),
         "drape_m": drape,
         "half_width_m": half,
         "sinkage_m": sink,
@@ -432,7 +457,8 @@ def roll_up(inp: RollInputs, profile, *, release: bool = False, points_per_turn:
           "winding_angle_deg": np.degrees(theta),
           "theory_torque_Nm": eq13,
           **{f"torque_{c}_Nm": terms[c] for c in COMPONENTS},
-          "contact_half_width_m": terms["half_width_m"], "sinkage_m": terms["sinkage_m"], "drape_m": terms["drape_m"]}
+          "contact_half_width_m": terms["half_width_m"], "sinkage_m": terms["sinkage_m"], "drape_m": terms["drape_m"],
+          "support_offset_m": terms["support_offset_m"]}
     if not release:
         return ch
     back = {k: v[::-1].copy() for k, v in ch.items()}
@@ -468,38 +494,39 @@ def summarize(ch: dict[str, np.ndarray]) -> dict:
 
 
 def quasi_static(inp: RollInputs, ch: dict[str, np.ndarray]) -> dict:
-    """Whether the quasi-static model holds at the drive's speed, at the roll-up's 1 s peak.
+    """Whether the quasi-static model holds at the drive's speed ``omega``.
 
-    ``climb_s`` how long the climb of a step lasts, ``(2 b + L) / (omega R)`` (``b`` the patch's
-    half-width, ``L`` the draping length; a rigid step: the pivot's angle ``acos(R / (R + h))``
-    over ``omega``); ``pendulum_s`` the period of the roll swinging on its contact,
-    ``2 pi sqrt(I_c / (W Y))`` (``I_c`` about the contact: the tube and the wound annulus about
-    the axis, plus ``m Y^2``); ``bounce_s`` the period of the roll on the felt bed,
-    ``2 pi sqrt(m / k)`` (``k = dN / d(sinkage)``; None for a rigid quilt). The limit holds when
-    the climb takes many of these periods (``climb_over_period``, against the longer one)."""
+    ``climb_s``: how long the climb of a step lasts at the roll-up's 1 s peak, ``(2 b + L) / (omega R)``
+    (``b`` the patch's half-width, ``L`` the draping length; a rigid quilt: the longer of ``L / R``
+    and the pivot's ``acos(R / (R + h))``, over ``omega``). ``inertia_over_weight``: the largest
+    inertial force of the climb over the weight's part normal to the roof. The support's offset
+    ``x_c`` is the axis's rise per radian, ``dY/dtheta``, so the axis accelerates normal to the
+    roof by ``omega^2 dx_c/dtheta``; the quasi-static limit holds while that is a small fraction of
+    ``g cos(a)``. ``bounce_s``: the period of the roll bouncing on the felt bed, ``2 pi sqrt(m / k)``
+    (``k = dN / d(sinkage)``; None for a rigid quilt), which a climb must outlast. The roll has no
+    pendulum of its own to compare with: its centre of mass sits above its contact, so rocking on
+    the contact is neutral on a flat roof, and on the step's corner an inverted pendulum that the
+    drive carries over."""
     up = ch["phase"] == 0
     cu = {k: v[up] for k, v in ch.items()}
     j = int(np.argmax(smoothed(cu, PEAK_WINDOW_S)))
     r, s, a = float(cu["roll_radius_m"][j]), float(cu["rolled_length_m"][j]), math.radians(cu["slope_deg"][j])
     h = inp.thickness_m
-    quilt = inp.areal_density_kg_m2 * inp.width_m * s
-    mass = inp.shaft_mass_kg + quilt
-    inertia = inp.shaft_mass_kg * inp.shaft_radius_m**2 + 0.5 * quilt * (r**2 + inp.shaft_radius_m**2)
-    y = r + 0.5 * h
-    pendulum = 2 * math.pi * math.sqrt((inertia + mass * y**2) / (mass * G * y))
     half, drape = float(cu["contact_half_width_m"][j]), float(cu["drape_m"][j])
+    wind = np.radians(cu["winding_angle_deg"])
+    accel = inp.speed_rad_s**2 * np.abs(np.gradient(cu["support_offset_m"], wind)) if len(wind) > 1 else np.zeros(1)
+    inertia = float(np.max(accel / (G * np.cos(np.radians(cu["slope_deg"])))))
     if math.isfinite(inp.compression_modulus_Pa):
         climb = (2 * half + drape) / (inp.speed_rad_s * r)
+        mass = inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * s
         load = mass * G * math.cos(a) / inp.width_m
         e = [float(support(r, 0.0, 1.0, 0.0, -1.0, 0.0, q, 2 * h, inp.compression_modulus_Pa,
                            inp.compression_exponent, points=1001)["sinkage_m"]) for q in (0.9 * load, 1.1 * load)]
-        stiffness = 0.2 * load * inp.width_m / (e[1] - e[0])
-        bounce = 2 * math.pi * math.sqrt(mass / stiffness)
+        bounce = 2 * math.pi * math.sqrt(mass / (0.2 * load * inp.width_m / (e[1] - e[0])))
     else:
-        climb = (max(drape / r, math.acos(r / (r + h)))) / inp.speed_rad_s
+        climb = max(drape / r, math.acos(r / (r + h))) / inp.speed_rad_s
         bounce = None
-    longest = max(pendulum, bounce or 0.0)
-    return {"climb_s": climb, "pendulum_s": pendulum, "bounce_s": bounce, "climb_over_period": climb / longest}
+    return {"climb_s": climb, "inertia_over_weight": inertia, "bounce_s": bounce}
 
 
 def figures(sc) -> dict:

@@ -63,17 +63,11 @@ def condition_row(sc: Scenario, cond: conditions.Condition, res: Result) -> dict
         "static_holding_Nm": float(static["theory_torque_Nm"].max()),
         "released": s["stop_reason"] == "released",
         "stop": s["stop_reason"],
-        # the second method, on the same scenario (quiltroll.roll_model)
-        **_model_columns(s.get("roll_model"), float(smooth.max()) if len(smooth) else None),
+        # the second method on the same scenario (quiltroll.roll_model): its 1 s peak, and the run's
+        # over it where the run wound the quilt (its summary's ratio)
+        "model_peak_1s_Nm": (s.get("roll_model") or {}).get("peak_1s_Nm"),
+        "sim_over_model": (s.get("roll_model") or {}).get("sim_over_model_peak_1s"),
     }
-
-
-def _model_columns(model: dict | None, peak_1s_Nm: float | None) -> dict:
-    """The semi-analytic roll's 1 s peak beside a condition's, and the simulation's over it."""
-    if not model:
-        return {"model_peak_1s_Nm": None, "sim_over_model": None}
-    return {"model_peak_1s_Nm": model["peak_1s_Nm"],
-            "sim_over_model": peak_1s_Nm / model["peak_1s_Nm"] if peak_1s_Nm is not None else None}
 
 
 QUICK_STOP = "semi-analytic"
