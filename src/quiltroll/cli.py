@@ -190,9 +190,26 @@ def _cmd_serve(args) -> int:
     runs = Path(args.runs)
     if runs.exists() and not runs.is_dir():
         raise ScenarioError("--runs", f"must be a folder (new or existing); {runs} is a file")
+    import signal
+
+    # uvicorn re-raises the Ctrl-C it handled after the shutdown, through the handler it found. Left
+    # at Python's default, asyncio's runner puts its own there, which turns it into a cancellation
+    # of the main task only if that has not finished yet: a race that ended some stopped servers
+    # with exit code 0. Our own handler notes the signal, whichever way the shutdown goes.
+    received: list[int] = []
+
+    def note(sig, frame):
+        received.append(sig)
+        raise KeyboardInterrupt
+
+    before = signal.signal(signal.SIGINT, note)
     try:
         app.serve(args.host, args.port, runs, workers=args.jobs)
-    except KeyboardInterrupt:  # uvicorn re-raises the Ctrl-C it handled, after the shutdown
+    except KeyboardInterrupt:
+        received.append(signal.SIGINT)
+    finally:
+        signal.signal(signal.SIGINT, before)
+    if received:
         print(f"quiltroll serve stopped; running jobs stopped at their next record and kept their results "
               f"in {runs}", file=sys.stderr)
         return 130
