@@ -128,6 +128,9 @@ def test_validate_end_to_end_on_hand_made_tests(tmp_path, default_scenario, caps
     ("t_s,test\n0,1\n1,1\n", "missing current columns"),
     ("t_s,left_A\n0,1\n2,1\n1,1\n", "time must increase"),
     ("t_s,left_A\n0,1\n1,x\n", "must be numeric"),
+    # an empty test id (found by the fuzz test: it dropped the row's test and left no test at all)
+    ("t_s,test,left_A\n0.0,,0.0\n", "must name the test on every line"),
+    ("t_s,test,left_A\n0,a,1\n1,a,1\n2, ,1\n", "empty on line 4"),
 ])
 def test_bad_measurement_files(tmp_path, text, match):
     with pytest.raises(ScenarioError, match=match):

@@ -112,8 +112,12 @@ def read_measured(path: str | Path) -> Measured:
         df[c] = vals
     if "test" not in df.columns:
         df["test"] = "1"
+    missing = df["test"].isna() | (df["test"].astype(object).map(lambda v: str(v).strip()) == "")
+    if missing.any():
+        row = int(missing.to_numpy().nonzero()[0][0]) + 2
+        raise ScenarioError(f"{name}: column 'test'", f"must name the test on every line (empty on line {row} of the data)")
     tests = {}
-    for tid, grp in df.groupby(df["test"].astype(str), sort=False):
+    for tid, grp in df.groupby(df["test"].astype(object).map(str), sort=False, dropna=False):
         t = grp[tcol].to_numpy(dtype=float) * tscale
         bad = np.nonzero(np.diff(t) <= 0)[0]
         if len(bad):
