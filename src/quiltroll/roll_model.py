@@ -89,13 +89,13 @@ class RollInputs:
     compression_modulus_Pa: float
     compression_exponent: float
     speed_rad_s: float
-    towed_mass_kg: float = 0.0
+    towed_mass_kg: float
+    start_s: float
+    stop_margin_m: float
     draping_length_m: float | None = None
     draping: str = "stack"
     drive_frame: str = "world"
     bed: str = "outer"
-    start_s: float = 0.0
-    stop_margin_m: float = 0.0
     lifts: bool = True
     step: bool = True
 
