@@ -343,7 +343,7 @@ def _cmd_theory(args) -> int:
     curve = theory.theory_curve(sc)
     model = roll_model.roll_up(roll_model.RollInputs.from_scenario(sc), build_profile(sc.greenhouse, sc.base_dir),
                                release=sc.drive.direction == "release")
-    figures = roll_model.figures(sc)
+    figures = roll_model.figures(sc, model)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with atomic.replacing(out / "theory.csv") as tmp:

@@ -403,9 +403,11 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
     }
 
 
-def _path(inp: RollInputs, points_per_turn: int) -> tuple[np.ndarray, np.ndarray]:
-    """Drive angles [rad] of the roll-up and the quilt wound at each [m] (layer by layer, the step's
-    ramp included: the wound length is the integral of the midline radius)."""
+def _winding(inp: RollInputs, points_per_turn: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Winding angles [rad] on an even grid over the turns a roll-up needs, the midline radius [m]
+    at each and the quilt wound by then [m] (the integral of that radius: layer by layer, the
+    step's ramp included), and the length the roll-up winds [m]. The grid runs on to the end of
+    the turn in which that length is reached."""
     end = inp.quilt_length_m - inp.stop_margin_m
     turns = 4
     while True:
@@ -415,7 +417,9 @@ def _path(inp: RollInputs, points_per_turn: int) -> tuple[np.ndarray, np.ndarray
         turns *= 2
     n_turn = int(np.searchsorted(s_n, end))  # turns needed, about
     theta = np.linspace(0.0, 2 * math.pi * n_turn, n_turn * points_per_turn + 1)
-    return theta, end
+    r = midline_radius_m(inp, theta)
+    wound = np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(theta))])
+    return theta, r, wound, end
 
 
 def roll_up(inp: RollInputs, profile, *, release: bool = False, points_per_turn: int = POINTS_PER_TURN
@@ -428,9 +432,7 @@ def roll_up(inp: RollInputs, profile, *, release: bool = False, points_per_turn:
 
     The wound length is the integral of the midline radius (:func:`midline_radius_m`) over the
     drive angle; the slope and curvature are the roof's where that much quilt has been wound."""
-    theta, end = _path(inp, points_per_turn)
-    r = midline_radius_m(inp, theta)
-    rolled = np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(theta))])
+    theta, r, rolled, end = _winding(inp, points_per_turn)
     keep = rolled <= end + 1e-12
     keep[int(np.argmax(~keep)) if (~keep).any() else len(keep) - 1] = True  # the first point past the end
     theta, rolled, r = theta[keep], rolled[keep], r[keep]
@@ -470,18 +472,26 @@ def roll_up(inp: RollInputs, profile, *, release: bool = False, points_per_turn:
     return {k: np.concatenate([ch[k], back[k]]) for k in ch}
 
 
-def summarize(ch: dict[str, np.ndarray]) -> dict:
-    """The figures a run reports, from the model's channels: ``peak_Nm`` and ``peak_1s_Nm`` (with
-    its time and slope), ``mean_torque_Nm``, ``rms_torque_Nm`` over the roll-up; with a release,
-    ``holding_Nm`` (the largest 1 s mean while releasing) and ``holding_at_rest_Nm`` (the
-    conservative torque alone, no rolling resistance)."""
+def _peak_1s(ch: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], int, float]:
+    """The roll-up's channels, the index of its 1 s peak and that peak [N m]."""
     up = ch["phase"] == 0
     cu = {k: v[up] for k, v in ch.items()}
-    tq = cu["torque_Nm"]
     one = smoothed(cu, PEAK_WINDOW_S)
     j = int(np.argmax(one))
-    out = {"peak_Nm": float(tq.max()), "peak_1s_Nm": float(one[j]), "t_at_peak_1s_s": float(cu["t_s"][j]),
-           "slope_at_peak_1s_deg": float(cu["slope_deg"][j]), "mean_torque_Nm": float(tq.mean()),
+    return cu, j, float(one[j])
+
+
+def summarize(ch: dict[str, np.ndarray]) -> dict:
+    """The figures a run reports, from the model's channels: ``peak_Nm`` and ``peak_1s_Nm`` (with
+    its time, slope and the roll's radius there), ``mean_torque_Nm``, ``rms_torque_Nm`` over the
+    roll-up; with a release, ``holding_Nm`` (the largest 1 s mean while releasing) and
+    ``holding_at_rest_Nm`` (the conservative torque alone, no rolling resistance)."""
+    up = ch["phase"] == 0
+    cu, j, peak = _peak_1s(ch)
+    tq = cu["torque_Nm"]
+    out = {"peak_Nm": float(tq.max()), "peak_1s_Nm": peak, "t_at_peak_1s_s": float(cu["t_s"][j]),
+           "slope_at_peak_1s_deg": float(cu["slope_deg"][j]), "radius_at_peak_1s_m": float(cu["roll_radius_m"][j]),
+           "mean_torque_Nm": float(tq.mean()),
            "rms_torque_Nm": float(np.sqrt(np.mean(tq**2))), "max_theory_torque_Nm": float(cu["theory_torque_Nm"].max()),
            "mean_ratio_to_theory": float(tq.mean() / cu["theory_torque_Nm"].mean()),
            "t_wound_s": float(cu["t_s"][-1])}
@@ -507,9 +517,7 @@ def quasi_static(inp: RollInputs, ch: dict[str, np.ndarray]) -> dict:
     pendulum of its own to compare with: its centre of mass sits above its contact, so rocking on
     the contact is neutral on a flat roof, and on the step's corner an inverted pendulum that the
     drive carries over."""
-    up = ch["phase"] == 0
-    cu = {k: v[up] for k, v in ch.items()}
-    j = int(np.argmax(smoothed(cu, PEAK_WINDOW_S)))
+    cu, j, _ = _peak_1s(ch)
     r, s, a = float(cu["roll_radius_m"][j]), float(cu["rolled_length_m"][j]), math.radians(cu["slope_deg"][j])
     h = inp.thickness_m
     half, drape = float(cu["contact_half_width_m"][j]), float(cu["drape_m"][j])
@@ -529,11 +537,12 @@ def quasi_static(inp: RollInputs, ch: dict[str, np.ndarray]) -> dict:
     return {"climb_s": climb, "inertia_over_weight": inertia, "bounce_s": bounce}
 
 
-def figures(sc) -> dict:
+def figures(sc, channels: dict[str, np.ndarray] | None = None) -> dict:
     """The semi-analytic roll's figures for scenario ``sc`` (a run's ``summary["roll_model"]``): its
     :func:`summarize` (with the release where the scenario releases), ``contacts`` (``"felt"`` or
     ``"rigid"``), ``rigid_step_bound_Nm`` (the raw peak with a rigid quilt and a sharp step: the
-    upper bound of the peak), :func:`quasi_static`, and ``wall_s``."""
+    upper bound of the peak), :func:`quasi_static`, and ``wall_s``. ``channels``: the model's
+    :func:`roll_up` of ``sc`` where the caller has made it already."""
     import time
 
     from quiltroll.geometry import build_profile
@@ -541,7 +550,7 @@ def figures(sc) -> dict:
     wall0 = time.perf_counter()
     inp = RollInputs.from_scenario(sc)
     profile = build_profile(sc.greenhouse, sc.base_dir)
-    ch = roll_up(inp, profile, release=sc.drive.direction == "release")
+    ch = channels if channels is not None else roll_up(inp, profile, release=sc.drive.direction == "release")
     out = summarize(ch)
     out["contacts"] = "felt" if math.isfinite(inp.compression_modulus_Pa) else "rigid"
     out["rigid_step_bound_Nm"] = float(roll_up(inp.rigid(), profile)["torque_Nm"].max())
@@ -563,9 +572,7 @@ def on_records(channels: dict[str, np.ndarray], sc) -> dict[str, np.ndarray]:
     from quiltroll.geometry import build_profile
 
     inp = RollInputs.from_scenario(sc)
-    theta_path, _ = _path(inp, POINTS_PER_TURN)
-    r = midline_radius_m(inp, theta_path)
-    wound = np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(theta_path))])
+    theta_path, _, wound, _ = _winding(inp, POINTS_PER_TURN)
     rolled = np.maximum(channels["rolled_length_m"], 0.0)
     theta = np.interp(rolled, wound, theta_path)
     kappa = _curvature(build_profile(sc.greenhouse, sc.base_dir), inp.quilt_length_m - rolled)

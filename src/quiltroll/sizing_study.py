@@ -83,11 +83,9 @@ def model_row(sc: Scenario, cond: conditions.Condition) -> tuple[dict, dict[str,
     ch = roll_model.roll_up(roll_model.RollInputs.from_scenario(sc), build_profile(sc.greenhouse, sc.base_dir),
                             release=True)
     m = roll_model.summarize(ch)
-    up = ch["phase"] == 0
-    one = studies.smoothed({k: v[up] for k, v in ch.items()}, 1.0)
     static = theory.theory_curve(sc.replace(theory={"rolling_resistance_k": 0.0}))
     row = {"condition": cond.name, "areal_density_kg_m2": sc.quilt.areal_density_kg_m2, "peak_Nm": m["peak_Nm"],
-           "peak_1s_Nm": m["peak_1s_Nm"], "peak_radius_m": float(ch["roll_radius_m"][up][int(np.argmax(one))]),
+           "peak_1s_Nm": m["peak_1s_Nm"], "peak_radius_m": m["radius_at_peak_1s_m"],
            "peak_power_W": m["peak_1s_Nm"] * math.radians(sc.drive.speed_deg_s),
            "theory_peak_Nm": m["max_theory_torque_Nm"], "k_fitted": None, "holding_Nm": m["holding_Nm"],
            "static_holding_Nm": float(static["theory_torque_Nm"].max()), "released": True, "stop": QUICK_STOP,
@@ -246,12 +244,7 @@ def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition],
                               coarse[key].n_rows if key in coarse else None)
         rows += layout_rows(sc, row, service_factor, layouts)
     text = answer(base, rows)
-    with atomic.replacing(out / "sizing.csv") as tmp:
-        pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.6g")
-    info = {"answer": text, "service_factor": service_factor, "conditions": [asdict(c) for c in conds],
-            "layouts": list(layouts), "rows": rows, "interrupted": stopped, "not_run": not_run}
-    atomic.write_text(out / "sizing.json", json.dumps(info, indent=2) + "\n")
-    _report(out, base, conds, rows, text, service_factor, stopped, not_run)
+    _write(out, base, conds, rows, text, service_factor, layouts, stopped, not_run)
     return SizingResult(rows, text, results, stopped, not_run)
 
 
@@ -264,13 +257,21 @@ def _size_quick(out: Path, base: Scenario, conds, scs: dict, service_factor: flo
         rows += layout_rows(scs[c.name], row, service_factor, layouts)
     text = answer(base, rows) + (" Quick: from the semi-analytic roll (quiltroll.roll_model), no simulation; "
                                  "`quiltroll size` confirms it.")
+    _write(out, base, conds, rows, text, service_factor, layouts, [], [], quick=True)
+    return SizingResult(rows, text, {}, [], [])
+
+
+def _write(out: Path, base: Scenario, conds, rows: list[dict], text: str, service_factor: float, layouts,
+           stopped: list[str], not_run: list[str], quick: bool = False) -> None:
+    """``sizing.csv``, ``sizing.json`` and ``report.md`` of a sizing (``quick``: from the
+    semi-analytic roll alone)."""
     with atomic.replacing(out / "sizing.csv") as tmp:
         pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.6g")
-    info = {"answer": text, "quick": True, "service_factor": service_factor, "conditions": [asdict(c) for c in conds],
-            "layouts": list(layouts), "rows": rows, "interrupted": [], "not_run": []}
+    info = {"answer": text, **({"quick": True} if quick else {}), "service_factor": service_factor,
+            "conditions": [asdict(c) for c in conds], "layouts": list(layouts), "rows": rows,
+            "interrupted": stopped, "not_run": not_run}
     atomic.write_text(out / "sizing.json", json.dumps(info, indent=2) + "\n")
-    _report(out, base, conds, rows, text, service_factor, [], [], quick=True)
-    return SizingResult(rows, text, {}, [], [])
+    _report(out, base, conds, rows, text, service_factor, stopped, not_run, quick=quick)
 
 
 def _report(out, base, conds, rows, text, service_factor, stopped, not_run, quick: bool = False) -> None:
