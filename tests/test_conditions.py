@@ -71,8 +71,9 @@ def test_deep_snow_is_carried_as_an_added_load_not_a_density(default_scenario):
 
 def test_built_quilt_carries_the_added_load(default_scenario):
     """The paper's 35 x 10 grid with 2 kg/m^2 added: the fragments' masses sum to (1.5 + 2) kg/m^2
-    x 3 m x 3 m = 31.5 kg; each fragment (0.3 m x 3/35 m x 0.015 m, the dry thickness) is a box of
-    mass 3.5 x 0.3 x 3/35 = 0.09 kg whose inertia is m (b^2 + c^2) / 12 about each axis."""
+    x 3 m x 3 m = 31.5 kg; each fragment (0.3 m x 3/35 m x 0.015 m, the dry thickness) is a slab of
+    mass 3.5 x 0.3 x 3/35 = 0.09 kg whose inertia is m (b^2 + c^2) / 12 about each axis, whatever the
+    shape of its collision geoms."""
     from quiltroll.model import build
 
     sc = default_scenario.replace(quilt={"added_load_kg_m2": 2.0, "rows": 35, "row_grading": "uniform",
@@ -82,9 +83,14 @@ def test_built_quilt_carries_the_added_load(default_scenario):
     assert sum(m.body_mass[i] for i in b.frag_body.reshape(-1)) == pytest.approx(31.5, rel=1e-9)
     lx, ly, h = 0.3, 3.0 / 35, 0.015
     mass = 3.5 * lx * ly
-    g = m.geom("geom_r10_c03").id
-    np.testing.assert_allclose(2 * m.geom_size[g], [lx, ly, h], rtol=1e-9)
-    body = m.geom_bodyid[g]
+    body = b.frag_body[10, 3]
+    # a round fragment (the default): ceil(ly / h) = 6 rods of radius h/2 across the width, evenly
+    # along its length, each as wide as the column with its caps
+    rods = np.flatnonzero(m.geom_bodyid == body)
+    assert len(rods) == 6
+    np.testing.assert_allclose(m.geom_size[rods, 0], h / 2, rtol=1e-12)
+    np.testing.assert_allclose(2 * (m.geom_size[rods, 1] + m.geom_size[rods, 0]), lx, rtol=1e-12)
+    np.testing.assert_allclose(m.geom_pos[rods, 1], (np.arange(6) + 0.5) * ly / 6, rtol=1e-12)
     assert m.body_mass[body] == pytest.approx(mass, rel=1e-9)
     box = mass / 12 * np.array([ly**2 + h**2, lx**2 + h**2, lx**2 + ly**2])
     np.testing.assert_allclose(np.sort(m.body_inertia[body]), np.sort(box), rtol=1e-9)

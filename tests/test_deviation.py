@@ -52,9 +52,12 @@ def test_quilt_hung_longer_at_one_end_starts_the_shaft_skewed_by_hand():
 def test_the_longer_columns_are_built_longer():
     """With length_difference_m = 0.3 each column's fragments add up to 2.0 - 0.3 x, x its
     centre across the width (-5/12 at the left ... 5/12 at the right); all hang from the ridge."""
-    m = build(small({"quilt": {"length_difference_m": 0.3}})).model
+    b = build(small({"quilt": {"length_difference_m": 0.3}}))
+    m = b.model
     x = (np.arange(6) + 0.5) / 6 - 0.5
-    lengths = [sum(2 * m.geom(f"geom_r{r:02d}_c{c:02d}").size[1] for r in range(16)) for c in range(6)]
+    # each fragment's body starts where the one above ends; the last is tied to the shaft at its end
+    lengths = [m.body_pos[b.frag_body[1:, c], 1].sum() + m.eq_data[m.equality(f"tie_c{c:02d}").id, 1]
+               for c in range(6)]
     assert lengths == pytest.approx(2.0 - 0.3 * x, rel=1e-12)
     assert lengths[0] - lengths[-1] == pytest.approx(0.3 * 5 / 6)
     ridge = [tuple(m.body(f"frag_r00_c{c:02d}").pos[1:]) for c in range(6)]

@@ -40,8 +40,8 @@ def _stack(layers: int, block_kg: float, frag_kg: float, size=(0.15, 0.04, 0.007
 ])
 def test_layers_under_a_weight_compress_by_their_law(layers, block_kg, frag_kg, modulus, b):
     model, h = _stack(layers, block_kg, frag_kg)
-    frags = np.array([model.geom(f"geom_layer{k}").id for k in range(layers)])
-    felt = FeltContacts(*face_compliance(model, frags, modulus), b, model.opt.timestep, 1.0)
+    faces = [(f"geom_layer{k}", 2 * 0.15 * 2 * 0.04, h / 2) for k in range(layers)]
+    felt = FeltContacts(*face_compliance(model, faces, modulus), b, model.opt.timestep, 1.0)
     data = mujoco.MjData(model)
     for _ in range(3000):  # 3 s: settled
         mujoco.mj_step1(model, data)
@@ -64,3 +64,24 @@ def test_layers_under_a_weight_compress_by_their_law(layers, block_kg, frag_kg, 
     assert measured == pytest.approx(compression, rel=0.03)
     if block_kg < 0.1:  # under 1 % strain: the law is Hooke's
         assert measured == pytest.approx(hooke, rel=0.03)
+
+
+def test_points_of_a_pair_are_written_together():
+    """FeltContacts counts a pair's points as one run of the contact array: MuJoCo's narrow phase
+    writes all points of a geom pair at once. Checked on the default roll, 1 s in (the laid quilt,
+    the roll and the shaft in contact): no pair's points are split into two runs."""
+    from quiltroll import presets
+    from quiltroll.engine import Run
+
+    run = Run(presets.default(), duration_s=1.0)
+    run.advance()
+    st = run.st
+    checked = 0
+    for _ in range(50):
+        st.step()
+        d = st.d
+        key = d.contact.geom[:d.ncon, 0] * st.m.ngeom + d.contact.geom[:d.ncon, 1]
+        starts = np.concatenate([[True], key[1:] != key[:-1]])
+        assert len(np.unique(key)) == int(starts.sum())
+        checked += int(starts.sum())
+    assert checked > 50 * 10  # pairs seen each step: the laid quilt on the roof, the roll, the shaft

@@ -67,7 +67,8 @@ def test_built_grid_has_the_graded_fragments_and_the_quilt_mass():
     sc = presets.default().replace(quilt={"rows": 40, "row_grading": "roll", "grid": "reduced"})
     b = build(sc)
     m = b.model
-    lengths = np.array([2 * m.geom_size[m.geom(f"geom_r{r:02d}_c00").id][1] for r in range(40)])
+    # each fragment's body starts where the one above ends; the last is tied to the shaft at its end
+    lengths = np.append(m.body_pos[b.frag_body[1:, 0], 1], m.eq_data[m.equality("tie_c00").id, 1])
     np.testing.assert_allclose(lengths, sc.row_lengths_m, rtol=1e-9)
     q = sc.quilt
     mass = sum(m.body_mass[i] for i in b.frag_body.reshape(-1))

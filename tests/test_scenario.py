@@ -3,6 +3,7 @@
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from quiltroll import cli, presets, scenario
@@ -213,9 +214,11 @@ def test_full_scale_templates_fit_their_roofs(name):
     tube = 7850.0 * math.pi / 4 * (sh.diameter_m**2 - sh.inner_diameter_m**2) * sc.greenhouse.length_m
     assert sh.mass_kg == pytest.approx(tube, rel=0.01)
     assert sc.quilt.width_m == sc.greenhouse.length_m
-    # graded to the roll, floored at the thickness near the shaft, 5 cm on average
+    # graded to the roll: rising from the shaft, none below the round fragments' floor (a quarter of
+    # the thickness), 5 cm on average
     rows = sc.row_lengths_m
-    assert float(rows.min()) == pytest.approx(sc.quilt.thickness_m) and float(rows.max()) < 0.08
+    assert np.all(np.diff(rows) <= 1e-12)  # row 0 at the ridge is the longest
+    assert float(rows.min()) >= 0.25 * sc.quilt.thickness_m and float(rows.max()) < 0.09
     assert float(rows.mean()) == pytest.approx(0.05, rel=0.01)
 
 

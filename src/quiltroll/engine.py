@@ -193,6 +193,7 @@ class Run:
             "sleep": ({"ahead_m": st.ahead_m, "asleep_at_start": laid.n_at_start, "asleep_at_end": laid.n_asleep,
                        "max_creep_m": laid.max_creep_m}
                       if laid is not None else {"ahead_m": 0.0}),
+            "core": st.core.summary() if st.core is not None else None,
         }
         figures["wall_s_per_sim_s"] = figures["wall_s"] / figures["sim_s"] if figures["sim_s"] > 0 else None
         return figures

@@ -72,9 +72,11 @@ class FeltContacts:
         # the felt stiffens: the strain of the faces in contact is the depth over their depths
         strain = np.maximum(-con.dist[idx], 0.0) / self.depth[geoms[idx]].sum(axis=1)
         comp = comp[idx] / secant_ratio(strain, self.b)
+        # MuJoCo writes the points of one geom pair one after another: count each run of a pair
         key = geoms[idx, 0] * model.ngeom + geoms[idx, 1]
-        _, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
-        k_point = 1.0 / (comp * counts[inverse])
+        starts = np.flatnonzero(np.concatenate([[True], key[1:] != key[:-1]]))
+        runs = np.diff(np.append(starts, len(key)))
+        k_point = 1.0 / (comp * np.repeat(runs, runs))
         dim = con.dim[idx]
         rows = np.where(dim > 1, 2 * (dim - 1), 1)
         s = k_point * (1.0 - IMPEDANCE) * data.efc_diagA[adr[idx]] / rows
@@ -90,12 +92,13 @@ class FeltContacts:
         mujoco.mj_referenceConstraint(model, data)
 
 
-def face_compliance(model: mujoco.MjModel, frag_geoms: np.ndarray, modulus_Pa: float) -> tuple[np.ndarray, np.ndarray]:
-    """Per geom: ``h / (2 E_c A)`` [m/N] and the face depth ``h / 2`` [m] of each fragment box
-    (A = 2 sx x 2 sy, h = 2 sz), 0 for the other geoms."""
+def face_compliance(model: mujoco.MjModel, faces: list[tuple[str, float, float]],
+                    modulus_Pa: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per geom: ``h / (2 E_c A)`` [m/N] and the face depth ``h / 2`` [m] of each fragment geom of
+    ``faces`` (name, face area A [m^2], half-thickness [m]), 0 for the other geoms."""
     comp, depth = np.zeros(model.ngeom), np.zeros(model.ngeom)
-    size = model.geom_size[frag_geoms]
-    area = 4.0 * size[:, 0] * size[:, 1]
-    comp[frag_geoms] = 2.0 * size[:, 2] / (2.0 * modulus_Pa * area)
-    depth[frag_geoms] = size[:, 2]
+    for name, area, half in faces:
+        g = model.geom(name).id
+        comp[g] = 2.0 * half / (2.0 * modulus_Pa * area)
+        depth[g] = half
     return comp, depth

@@ -337,7 +337,10 @@ def offset_path(profile: RoofProfile, offset_m: float, step_m: float, extend_m: 
     if off.geom_type != "LineString":
         raise ValueError(f"the offset of the roof at {offset_m} m is not one curve ({off.geom_type})")
     n = max(2, int(math.ceil(off.length / step_m)) + 1)
-    track = np.array([off.interpolate(x).coords[0] for x in np.linspace(0.0, off.length, n)])
+    xy = np.asarray(off.coords)
+    s_m = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(xy, axis=0).T))])
+    at = np.linspace(0.0, s_m[-1], n)  # evenly along it, linearly between its vertices
+    track = np.column_stack([np.interp(at, s_m, xy[:, 0]), np.interp(at, s_m, xy[:, 1])])
     top = profile.point(0.0) + offset_m * profile.normal(0.0)
     if np.hypot(*(track[-1] - top)) < np.hypot(*(track[0] - top)):
         track = track[::-1]  # GEOS reverses a right-hand offset: ridge first

@@ -22,12 +22,13 @@ from quiltroll.errors import ScenarioError
 
 AUTO = "auto"
 
-MIN_ROW_PER_THICKNESS = 1.0
-"""Shortest fragment, in quilt thicknesses: a felt does not bend on a shorter length, and rigid
-fragments about as short as the quilt is thick fail (measured on the default, one column: graded
-rows down to 0.5 cm sank 15 mm into the roll by 28 s; 200 uniform rows of 1.5 cm sank 11 mm at
-93 s; with felt contacts, 150 graded rows held at 1.5 cm near the shaft 15 mm at 30 s). Graded
-rows are held at it near the shaft."""
+MIN_ROW_PER_THICKNESS = {"box": 1.0, "round": 0.25}
+"""Shortest fragment, in quilt thicknesses, of each ``quilt.fragment_shape``; graded rows are held
+at it near the shaft. Box fragments about as short as the quilt is thick fail: their corners
+catch (measured on the default, one column: graded rows down to 0.5 cm sank 15 mm into the roll
+by 28 s; 200 uniform rows of 1.5 cm sank 11 mm at 93 s; with felt contacts, 140 graded rows held
+at 1.5 cm near the shaft chattered 6-16 mm deep at 31 s). Round fragments have no corners
+(:mod:`quiltroll.model.quilt`); a quarter of the thickness bounds their count."""
 
 
 MIN_THICKNESS_M = 0.005
@@ -95,7 +96,12 @@ class Quilt:
     through-thickness compression modulus E_c [Pa] that sets the stiffness of every contact of a
     fragment (:mod:`quiltroll.felt_contact`), or 0 for MuJoCo's contacts of
     ``contact.timeconst_s``; ``compression_exponent`` b of its stiffening, the thickness falling as
-    ``P^-b`` under high pressure; ``rows`` fragments down the roof per
+    ``P^-b`` under high pressure; ``fragment_shape`` "round" (each fragment a row of rods, capsules
+    of radius ``h/2`` across the width: no corners, fragments may be as short as a quarter of the
+    thickness) or "box" (the paper's rigid blocks, at least as long as the quilt is thick);
+    ``clamp_length_m`` [m] the quilt's lower end held on the pipe by a clamp: the rows wholly within
+    it are wrapped on the shaft and welded there (0: the paper's spherical tie of the last row's
+    end); ``rows`` fragments down the roof per
     column, or "auto": the fewest whose angle on the roll is at most ``row_angle_deg`` [deg];
     ``row_grading`` "uniform" (equal rows) or "roll" (each row spans the same angle of the roll
     where it winds, :mod:`quiltroll.grading`); ``columns`` fragment columns across the width; ``grid`` "full" (``columns`` columns),
@@ -126,6 +132,8 @@ class Quilt:
     bending_stiffness_Nm: float | str = _f(0, 1e6, lo_open=False, unit="N m", auto=True)
     compression_modulus_Pa: float = _f(0, 1e9, lo_open=False, unit="Pa")
     compression_exponent: float = _f(0, 2, unit="")
+    fragment_shape: str = _c("round", "box")
+    clamp_length_m: float = _f(0, 100, lo_open=False, unit="m")
     rows: int | str = _i(2, 2000, auto=True)
     row_grading: str = _c("uniform", "roll")
     row_angle_deg: float = _f(0, 180, unit="deg")
@@ -156,6 +164,11 @@ class Quilt:
         """Mass per unit area [kg/m^2] the quilt carries (the paper's rho in Eq. 8): the dry
         quilt's plus ``added_load_kg_m2`` (a patch's load not included)."""
         return self.dry_areal_density_kg_m2 + self.added_load_kg_m2
+
+    @property
+    def min_row_length_m(self) -> float:
+        """Shortest fragment [m] of this quilt: :data:`MIN_ROW_PER_THICKNESS` of its shape x thickness."""
+        return MIN_ROW_PER_THICKNESS[self.fragment_shape] * self.thickness_m
 
     @property
     def bending_rigidity_Nm(self) -> float:
@@ -328,7 +341,9 @@ class Numerics:
     ``solver_iterations``;
     ``max_penetration_m`` contact depth counted as divergence [m], or "auto": the quilt's
     thickness (a felt contact compresses at most a layer's thickness); ``sleep_ahead_m`` [m], "auto"
-    or 0: laid quilt farther than this up the roof from the roll sleeps (:mod:`quiltroll.sleeping`).
+    or 0: laid quilt farther than this up the roof from the roll sleeps (:mod:`quiltroll.sleeping`);
+    ``core_turns`` [-] or 0: a wound row this many turns under the roll's surface becomes part of
+    the roll's rigid core (:mod:`quiltroll.roll_core`; needs a clamp).
     """
 
     timestep_s: float | str = _f(0, 0.05, auto=True)
@@ -338,6 +353,7 @@ class Numerics:
     solver_iterations: int = _i(1, 10000)
     max_penetration_m: float | str = _f(0, 1, auto=True)
     sleep_ahead_m: float | str = _f(0, 1000, lo_open=False, auto=True)
+    core_turns: float = _f(0, 100, lo_open=False, unit="")
 
 
 @dataclass(frozen=True)
@@ -385,7 +401,7 @@ class Scenario:
         if q.rows != AUTO:
             return int(q.rows)
         return grading.row_count(q.length_m, math.radians(q.row_angle_deg), q.row_grading,
-                                 self.shaft.radius_m, q.thickness_m, MIN_ROW_PER_THICKNESS * q.thickness_m)
+                                 self.shaft.radius_m, q.thickness_m, q.min_row_length_m)
 
     @functools.cached_property
     def row_lengths_m(self) -> "np.ndarray":
@@ -393,7 +409,7 @@ class Scenario:
         graded rows take a bisection)."""
         q = self.quilt
         lengths = grading.row_lengths_m(q.length_m, self.n_rows, q.row_grading, self.shaft.radius_m,
-                                        q.thickness_m, MIN_ROW_PER_THICKNESS * q.thickness_m)
+                                        q.thickness_m, q.min_row_length_m)
         lengths.flags.writeable = False
         return lengths
 
@@ -516,11 +532,12 @@ def _check_consistency(sc: Scenario) -> None:
             "quilt.length_m",
             f"must be in (0, {prof.total_length_m:.3f}] m: roof {prof.roof_length_m:.3f} m plus apron "
             f"{gh.apron_m} m; got {q.length_m}")
-    most = int(q.length_m / (MIN_ROW_PER_THICKNESS * q.thickness_m) + 1e-9)
+    most = int(q.length_m / q.min_row_length_m + 1e-9)
     if sc.n_rows > most:
         where = "quilt.row_angle_deg" if q.rows == AUTO else "quilt.rows"
+        least = "as the quilt is thick" if q.fragment_shape == "box" else f"as {MIN_ROW_PER_THICKNESS['round']} of its thickness"
         raise ScenarioError(where, f"must give at most {most} rows, so that every fragment is at least as long "
-                                   f"as the quilt is thick; got {sc.n_rows} rows")
+                                   f"{least} (quilt.fragment_shape = \"{q.fragment_shape}\"); got {sc.n_rows} rows")
     if sc.n_rows * q.n_columns > MAX_FRAGMENTS:
         raise ScenarioError("quilt.rows", f"rows x columns must be at most {MAX_FRAGMENTS} fragments; got "
                                           f"{sc.n_rows} x {q.n_columns} = {sc.n_rows * q.n_columns}")
@@ -548,6 +565,9 @@ def _check_consistency(sc: Scenario) -> None:
             if value != 0:
                 raise ScenarioError(where, f'must be 0 with quilt.grid = "reduced" (one column cannot carry '
                                            f'left-right differences; use grid = "full"); got {value}')
+    if q.clamp_length_m > 0.5 * q.length_m:
+        raise ScenarioError("quilt.clamp_length_m", f"must be in [0, {0.5 * q.length_m:g}] m (half the quilt's length); "
+                                                    f"got {q.clamp_length_m}")
     if sc.numerics.stop_margin_m >= q.length_m:
         raise ScenarioError("numerics.stop_margin_m", f"must be in [0, {q.length_m}) (quilt.length_m)")
 

@@ -26,8 +26,8 @@ from quiltroll.model.built import Built
 from quiltroll.model.bushings import _bushings, coordinate_inverse_mass, coupled_omega_max
 from quiltroll.model.double import _add_double_machine
 from quiltroll.model.options import DT_MAX_S, DT_SAFETY, _timestep, finish_options, set_options
-from quiltroll.model.pose import _walk_chain
-from quiltroll.model.quilt import _add_quilt, _implicit_hinge_springs, column_lengths_m, column_scales
+from quiltroll.model.quilt import (_add_quilt, _implicit_hinge_springs, clamped_rows, column_lengths_m,
+                                   column_scales, free_end)
 from quiltroll.model.roof import _roof_geom
 from quiltroll.model.shaft import _add_drive, _add_shaft, shaft_joint_stiffness
 from quiltroll.scenario import Scenario
@@ -53,11 +53,16 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     # the quilt's lower end (the layer to be wound lies between roll and roof), on its thickest column.
     h_max = q.thickness_m * float(column_scales(q)[0].max())
     lengths = column_lengths_m(sc)
-    axis, u_ends = [], []  # the shaft's axis above the lower end of the first and the last column
+    # the shaft's axis above the laid end of the first and the last column (the clamped rows are
+    # wrapped on it); u_ends where each quilt's end would lie, laid flat (its rolled length is 0 there)
+    axis, u_ends, u_laid = [], [], []
     for c in sorted({0, lengths.shape[1] - 1}):
-        end = _walk_chain(profile, 0.5 * h_max + GAP_M, lengths[:, c])[-1]
-        u_ends.append(float(profile.project(end)[0]))
-        axis.append(end + (0.5 * h_max + GAP_M + sc.shaft.radius_m) * profile.normal(u_ends[-1]))
+        n_clamp = clamped_rows(lengths[:, c], q.clamp_length_m)
+        end = free_end(profile, lengths[:, c], n_clamp, 0.5 * h_max + GAP_M)
+        u_free = float(profile.project(end)[0])
+        u_laid.append(u_free)
+        u_ends.append(u_free + float(lengths[len(lengths) - n_clamp:, c].sum()))
+        axis.append(end + (0.5 * h_max + GAP_M + sc.shaft.radius_m) * profile.normal(u_free))
     # a quilt longer at one end (length_difference_m) starts the shaft skewed: its ends on the
     # straight line through the axis points of the outer columns, extrapolated half a column
     x_out = 0.5 * q.width_m - 0.5 * q.column_width_m
@@ -66,17 +71,20 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     if len(axis) == 2 and x_out > 0 and axis[0].tolist() != axis[1].tolist():
         mid, grad = 0.5 * (axis[0] + axis[1]), (axis[1] - axis[0]) / (2 * x_out)
         axis_ends = (mid - half * grad, mid + half * grad)
-        u_mid, u_grad = 0.5 * (u_ends[0] + u_ends[-1]), (u_ends[-1] - u_ends[0]) / (2 * x_out)
+        u_mid, u_grad = 0.5 * (u_laid[0] + u_laid[-1]), (u_laid[-1] - u_laid[0]) / (2 * x_out)
         foot_u = (u_mid - half * u_grad, u_mid + half * u_grad)
     else:
-        axis_ends, foot_u = (axis[0], axis[0]), (u_ends[0], u_ends[0])
+        axis_ends, foot_u = (axis[0], axis[0]), (u_laid[0], u_laid[0])
     center0 = 0.5 * (axis_ends[0] + axis_ends[1])
     u_end0 = float(np.mean(u_ends))
     if double:
         _add_double_machine(spec, sc, profile, axis_ends, foot_u, solref)  # first in the tree
     else:
-        _add_shaft(spec, sc, center0, solref)
-    names = _add_quilt(spec, sc, profile, solref)
+        _add_shaft(spec, sc, center0, solref, round_quilt=q.fragment_shape == "round")
+    # the axis above each column (straight between the outer columns' axis points)
+    x_cols = -0.5 * q.width_m + (np.arange(lengths.shape[1]) + 0.5) * q.column_width_m
+    axis_cols = [axis_ends[0] + (x + half) / (2 * half) * (axis_ends[1] - axis_ends[0]) for x in x_cols]
+    names, faces = _add_quilt(spec, sc, profile, solref, axis_cols)
     if not double:
         _add_drive(spec, sc)
     model = spec.compile()
@@ -107,9 +115,7 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
         twist, bend = [], []
     felt = None
     if q.compression_modulus_Pa > 0:
-        geoms = np.array([model.geom(f"geom_r{r:02d}_c{c:02d}").id for r in range(frag_body.shape[0])
-                          for c in range(frag_body.shape[1])])
-        felt = face_compliance(model, geoms, q.compression_modulus_Pa)
+        felt = face_compliance(model, faces, q.compression_modulus_Pa)
     return Built(model=model, spec=spec, profile=profile, frag_body=frag_body, bushings=bushings,
                  dt_s=dt, dt_limits_s=limits, shaft_center0=center0, u_end0_m=u_end0, warnings=warnings,
                  ends=ends, drives=drives, twist_dofs=twist, bend_dofs=bend, felt_compliance=felt)

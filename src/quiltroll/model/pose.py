@@ -7,14 +7,17 @@ import math
 import mujoco
 import numpy as np
 
-from quiltroll.geometry import RoofProfile
+from quiltroll.geometry import RoofProfile, offset_path
 
 def _walk_chain(profile: RoofProfile, offset_m: float, links_m: np.ndarray) -> np.ndarray:
     """Joint points (len(links_m) + 1, 2) on the roof's offset curve, link ``k`` ``links_m[k]`` [m]
-    after the point before it."""
+    after the point before it.
+
+    The curve is :func:`quiltroll.geometry.offset_path`'s, trimmed at the concave corner of the
+    foot (until issue 26 the points ``offset`` along each normal, whose loop there caught links
+    shorter than a third of a thickness: 280 rows of 0.5 cm on the default ended 40 cm short)."""
     links_m = np.asarray(links_m, dtype=float)
-    u = np.linspace(0.0, profile.total_length_m, max(20000, 40 * len(links_m)))
-    curve = profile.point(u) + offset_m * profile.normal(u)
+    curve = offset_path(profile, offset_m, profile.total_length_m / max(20000, 40 * len(links_m)))
     pts = [curve[0]]
     k = 0
     for link_m in links_m:

@@ -39,8 +39,71 @@ def column_patch_kg_m2(q) -> np.ndarray:
     return q.patch_load_kg_m2 * inside / lx
 
 
-def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: list[float]) -> np.ndarray:
-    """Fragment columns: chains hanging from the ridge, each tied to the shaft. Returns names (rows, cols)."""
+HARD_SOLIMP = [0.9999, 0.9999, 0.001, 0.5, 2.0]
+"""Impedance of the clamp's welds and the roll core's hinge locks: near 1, so that the solver gives
+them the force the load needs (MuJoCo's soft equalities are mass-normalised: at its default 0.9-0.95
+the locks of light fragments under the outer turn's pressure gave way by 0.1-0.37 rad, and the
+roll slipped)."""
+
+
+def clamped_rows(lengths: np.ndarray, clamp_m: float) -> int:
+    """Rows at the quilt's lower end (the last of ``lengths``) that lie wholly within ``clamp_m`` [m]
+    of it: the clamp holds them on the shaft."""
+    return int(np.searchsorted(np.cumsum(lengths[::-1]), clamp_m + 1e-12, side="right"))
+
+
+def core_turns(sc: Scenario) -> float:
+    """Turns under the roll's surface at which a wound row joins the roll's rigid core
+    (:mod:`quiltroll.roll_core`; 0: no core): ``numerics.core_turns``, 0 where the clamp holds no
+    whole row of some column (through the spherical tie alone a rigid core could turn about it)."""
+    lengths = column_lengths_m(sc)
+    if not all(clamped_rows(lengths[:, c], sc.quilt.clamp_length_m) for c in range(lengths.shape[1])):
+        return 0.0
+    return float(sc.numerics.core_turns)
+
+
+def free_end(profile: RoofProfile, lengths: np.ndarray, n_clamp: int, offset_m: float) -> np.ndarray:
+    """Where the laid part of a column (all but its ``n_clamp`` clamped rows) ends, at ``offset_m``
+    above the roof: the shaft starts above it."""
+    return _walk_chain(profile, offset_m, lengths[:len(lengths) - n_clamp])[-1]
+
+
+def column_joints(profile: RoofProfile, lengths: np.ndarray, n_clamp: int, offset_m: float,
+                  axis_yz: np.ndarray) -> np.ndarray:
+    """Joint points (rows + 1, 2) of one column: the laid rows on the roof ``offset_m`` above it, then
+    the ``n_clamp`` clamped rows as chords of the circle about the shaft's axis ``axis_yz`` through
+    the laid part's end, wrapped the way the quilt winds (from the bottom round the downhill side)."""
+    laid = _walk_chain(profile, offset_m, lengths[:len(lengths) - n_clamp])
+    if n_clamp == 0:
+        return laid
+    start = laid[-1] - axis_yz
+    rho = float(np.hypot(*start))
+    theta0 = math.atan2(start[1], start[0])
+    # the winding sense: the downhill tangent at the bottom of the shaft
+    down = profile.downhill(float(profile.project(laid[-1])[0]))
+    sense = 1.0 if start[0] * down[1] - start[1] * down[0] > 0 else -1.0
+    turn = np.cumsum(2.0 * np.arcsin(np.minimum(lengths[len(lengths) - n_clamp:] / (2.0 * rho), 1.0)))
+    angles = theta0 + sense * turn
+    wrapped = axis_yz + rho * np.column_stack([np.cos(angles), np.sin(angles)])
+    return np.vstack([laid, wrapped])
+
+
+def _frame_facing(chord_yz: np.ndarray, centre_yz: np.ndarray, mid_yz: np.ndarray) -> np.ndarray:
+    """Rotation matrix with local y along ``chord_yz`` and local z towards ``centre_yz`` (a clamped
+    row: its upper face, the face the roll lies on, on the shaft), x = y x z."""
+    y = np.array([0.0, chord_yz[0], chord_yz[1]])
+    y /= np.linalg.norm(y)
+    z = np.array([0.0, -y[2], y[1]])
+    if z[1:] @ (centre_yz - mid_yz) < 0:
+        z = -z
+    return np.column_stack([np.cross(y, z), y, z])
+
+
+def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: list[float],
+               axis_yz: list[np.ndarray]) -> tuple[np.ndarray, list]:
+    """Fragment columns: chains hanging from the ridge, each tied to the shaft, its lowest
+    ``quilt.clamp_length_m`` held on it (``axis_yz[c]``: the shaft's axis above column ``c``'s laid
+    end). Returns the body names (rows, cols) and the fragment geoms' faces (name, area, half-depth)."""
     q = sc.quilt
     all_lengths = column_lengths_m(sc)
     nr, nc = all_lengths.shape
@@ -48,11 +111,16 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
     h_scale, rho_scale = column_scales(q)
     patch = column_patch_kg_m2(q)
     names = np.empty((nr, nc), dtype=object)
+    faces: list[tuple[str, float, float]] = []
+    core = core_turns(sc) > 0
     for c in range(nc):
         lengths = all_lengths[:, c]
         h = q.thickness_m * h_scale[c]
-        joints = _walk_chain(profile, 0.5 * h + GAP_M, lengths)
-        frames = [_frame(joints[r + 1] - joints[r]) for r in range(nr)]
+        n_clamp = clamped_rows(lengths, q.clamp_length_m)
+        joints = column_joints(profile, lengths, n_clamp, 0.5 * h + GAP_M, axis_yz[c])
+        frames = [_frame(joints[r + 1] - joints[r]) if r < nr - n_clamp else
+                  _frame_facing(joints[r + 1] - joints[r], axis_yz[c], 0.5 * (joints[r] + joints[r + 1]))
+                  for r in range(nr)]
         # bending rigidity of the quilt along the column, lumped into each hinge: a strip of width
         # lx bent over the distance of the two fragment centres, k = D lx / l [N m/rad]; at rest
         # flat (the laid quilt is bent to the roof's curvature by the angle between the chords)
@@ -78,13 +146,24 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
                                axis=[1, 0, 0], damping=q.hinge_damping_Nms,
                                stiffness=d_col * lx / (0.5 * (lengths[r - 1] + ly)),
                                springref=-math.atan2(rel[2, 1], rel[1, 1]))
-            body.add_geom(name=f"geom_r{r:02d}_c{c:02d}", type=mujoco.mjtGeom.mjGEOM_BOX,
-                          size=[0.5 * lx, 0.5 * ly, 0.5 * h], pos=[0, 0.5 * ly, 0], mass=frag_mass,
-                          contype=bits, conaffinity=_WORLD | _SHAFT | bits, solref=solref,
+            common = dict(contype=bits, conaffinity=_WORLD | _SHAFT | bits, solref=solref,
                           friction=[sc.contact.friction_quilt, 0.005, 0.0001],
                           rgba=[0.85, 0.55, 0.2, 1] if (r + c) % 2 else [0.75, 0.45, 0.15, 1])
+            if q.fragment_shape == "box":
+                body.add_geom(name=f"geom_r{r:02d}_c{c:02d}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                              size=[0.5 * lx, 0.5 * ly, 0.5 * h], pos=[0, 0.5 * ly, 0], mass=frag_mass, **common)
+                faces.append((f"geom_r{r:02d}_c{c:02d}", lx * ly, 0.5 * h))
+            else:
+                _round_fragment(body, f"geom_r{r:02d}_c{c:02d}", lx, ly, h, frag_mass, common, faces)
             names[r, c] = body.name
             parent = body
+        if q.fragment_shape == "round":
+            _exclude_overlapping(spec, names[:, c], lengths, h)
+        if core:
+            for r in range(1, nr):  # the roll core's hinge locks, switched on as rows join it
+                spec.add_equality(name=f"core_lock_r{r:02d}_c{c:02d}", type=mujoco.mjtEq.mjEQ_JOINT,
+                                  objtype=mujoco.mjtObj.mjOBJ_JOINT, name1=f"hinge_r{r:02d}_c{c:02d}", active=False,
+                                  solimp=HARD_SOLIMP)
         if sc.machine.layout == "double":
             n_seg, seg = _shaft_segments(sc)
             shaft_body = f"shaft_s{min(int((x_c + 0.5 * sc.greenhouse.length_m) // seg), n_seg - 1):02d}"
@@ -93,7 +172,68 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
         eq = spec.add_equality(name=f"tie_c{c:02d}", type=mujoco.mjtEq.mjEQ_CONNECT,
                                objtype=mujoco.mjtObj.mjOBJ_BODY, name1=names[nr - 1, c], name2=shaft_body)
         eq.data[0:3] = [0.0, lengths[-1], 0.0]
-    return names
+        for r in range(nr - n_clamp, nr):
+            # the clamp: each clamped row welded to the shaft where it lies (the relative pose of
+            # the reference configuration: MuJoCo's, from a zero quaternion)
+            weld = spec.add_equality(name=f"clamp_r{r:02d}_c{c:02d}", type=mujoco.mjtEq.mjEQ_WELD,
+                                     objtype=mujoco.mjtObj.mjOBJ_BODY, name1=names[r, c], name2=shaft_body)
+            weld.data[:] = 0.0
+            weld.data[10] = 1.0  # torquescale
+            weld.solimp = HARD_SOLIMP
+            # and no contact with it (the chords' middles sit a sagitta l^2 / 8 rho nearer)
+            spec.add_exclude(bodyname1=names[r, c], bodyname2=shaft_body)
+    return names, faces
+
+
+ROUND_SPACING = 1.0
+"""Largest distance between the rods of a round fragment, in quilt thicknesses: a layer nests
+into the grooves of the one below by at most ``1 - sqrt(1 - (s / 2h)^2)``, 3.2 % of the thickness
+at ``s = h``, and a laid layer's face is wavy by ``(1 - sqrt(3/4)) h / 2``, 6.7 % of ``h``."""
+
+
+EXCLUDE_WITHIN = 1.25
+"""Fragments of one column whose nearest rods lie less than this many thicknesses apart along the
+quilt never collide: rods of fragments shorter than half the thickness overlap where they lie
+(MuJoCo already skips a body's parent and children); wound, a layer meets the one below after a
+turn, far beyond."""
+
+
+def rods(ly: float, h: float) -> int:
+    """Rods of a round fragment ``ly`` long on a quilt ``h`` thick (:data:`ROUND_SPACING`)."""
+    return max(1, math.ceil(ly / (ROUND_SPACING * h) - 1e-9))
+
+
+def _exclude_overlapping(spec: mujoco.MjSpec, names, lengths: np.ndarray, h: float) -> None:
+    """Exclude the contacts of fragments of one column closer than :data:`EXCLUDE_WITHIN` ``h``."""
+    half_pitch = np.array([ly / (2 * rods(ly, h)) for ly in lengths])
+    ends = np.concatenate([[0.0], np.cumsum(lengths)])
+    for r in range(len(lengths)):
+        for s in range(r + 2, len(lengths)):
+            gap = ends[s] - ends[r + 1] + half_pitch[r] + half_pitch[s]
+            if gap >= EXCLUDE_WITHIN * h:
+                break
+            spec.add_exclude(bodyname1=names[r], bodyname2=names[s])
+
+
+def _round_fragment(body, name: str, lx: float, ly: float, h: float, mass: float, common: dict,
+                    faces: list) -> None:
+    """A fragment of rods: ``k = ceil(ly / (ROUND_SPACING h))`` capsules of radius ``h/2`` across the
+    width, evenly along its length, carrying the slab's mass and inertia (``lx`` x ``ly`` x ``h``).
+    A quilt of rods is smooth: no corner catches on a layer, however short the fragment."""
+    k = rods(ly, h)
+    body.explicitinertial = True
+    body.mass = mass
+    body.ipos = [0.0, 0.5 * ly, 0.0]
+    body.inertia = [mass * (ly * ly + h * h) / 12.0, mass * (lx * lx + h * h) / 12.0,
+                    mass * (lx * lx + ly * ly) / 12.0]
+    # the rods end half a thickness inside the column's edges: with their caps it is lx wide
+    half = max(0.5 * (lx - h), 0.25 * lx)
+    for j in range(k):
+        gname = name if j == 0 else f"{name}_{j}"
+        body.add_geom(name=gname, type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.5 * h, half, 0],
+                      pos=[0.0, (j + 0.5) * ly / k, 0.0], quat=[math.sqrt(0.5), 0, math.sqrt(0.5), 0],
+                      mass=0.0, **common)
+        faces.append((gname, lx * ly / k, 0.5 * h))
 
 
 def _implicit_hinge_springs(model: mujoco.MjModel, dt: float) -> None:

@@ -22,16 +22,19 @@ def _tube_inertial(body, sc: Scenario, length_m: float, mass_kg: float, centre: 
     body.explicitinertial = True
 
 
-def _add_shaft(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, solref: list[float]) -> None:
-    """Roller shaft: slides in the cross-section (y, z), turns about its axis x."""
+def _add_shaft(spec: mujoco.MjSpec, sc: Scenario, center0: np.ndarray, solref: list[float],
+               round_quilt: bool = False) -> None:
+    """Roller shaft: slides in the cross-section (y, z), turns about its axis x. Against a quilt of
+    rods (``round_quilt``) a capsule: MuJoCo gives a capsule on a cylinder one contact point, at
+    an end, a capsule on a capsule two."""
     r0 = sc.shaft.radius_m
     shaft = spec.worldbody.add_body(name="shaft", pos=[0, center0[0], center0[1]])
     shaft.add_joint(name="shaft_y", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 1, 0])
     shaft.add_joint(name="shaft_z", type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1])
     shaft.add_joint(name="shaft_rot", type=mujoco.mjtJoint.mjJNT_HINGE, axis=[1, 0, 0])
     _tube_inertial(shaft, sc, sc.greenhouse.length_m, sc.shaft.mass_kg, [0.0, 0.0, 0.0])
-    shaft.add_geom(name="shaft_geom", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
-                   size=[r0, 0.5 * sc.greenhouse.length_m, 0],
+    shaft.add_geom(name="shaft_geom", type=mujoco.mjtGeom.mjGEOM_CAPSULE if round_quilt else mujoco.mjtGeom.mjGEOM_CYLINDER,
+                   size=[r0, 0.5 * sc.greenhouse.length_m - (r0 if round_quilt else 0.0), 0],
                    quat=[math.sqrt(0.5), 0, math.sqrt(0.5), 0], mass=0.0,
                    contype=_SHAFT, conaffinity=_WORLD | _EVEN | _ODD, priority=1,
                    friction=[sc.contact.friction_shaft, 0.005, 0.0001], solref=solref,

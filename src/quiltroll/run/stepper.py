@@ -24,6 +24,8 @@ from quiltroll.machine import SyncController
 from quiltroll.model import Built
 from quiltroll.run.ledger import EnergyLedger
 from quiltroll.scenario import Scenario
+from quiltroll.model.quilt import core_turns
+from quiltroll.roll_core import RollCore
 from quiltroll.sleeping import CHECK_PERIOD_S, LaidQuilt, sleep_ahead_m
 
 
@@ -36,7 +38,7 @@ class Stepper:
         energy_off = energy and not b.model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_ENERGY
         # the laid quilt's sleep changes model fields, and a model built without energies gets
         # them: on a copy the run owns
-        m = copy.copy(b.model) if ahead_m > 0 or energy_off else b.model
+        m = copy.copy(b.model) if ahead_m > 0 or energy_off or core_turns(sc) > 0 else b.model
         if energy_off:
             m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
         self.m, self.d = m, mujoco.MjData(m)
@@ -70,6 +72,9 @@ class Stepper:
             self.laid.start(min(self.end_position(k)[1] for k in b.ends))
             self.d.xfrc_applied[:] = self.laid.support
         self.ahead_m = ahead_m
+        turns = core_turns(sc)
+        self.core = RollCore(b, m, self.d, sc, turns) if turns > 0 else None
+        self._x_ends = {"mid": 0.0, "left": -0.5 * sc.greenhouse.length_m, "right": 0.5 * sc.greenhouse.length_m}
         self.n_check = max(1, int(round(CHECK_PERIOD_S / self.dt)))
         self.steps = 0
         self.torque_acc = np.zeros(len(self.sides))
@@ -117,8 +122,12 @@ class Stepper:
         if self.ledger is not None:
             # live dof damping: the sleeping fragments' lock damping included
             self._jv = self.ledger.book_step(m, d, m.dof_damping, self.bush.power_W, dt, self._jv)
-        if self.laid is not None and self.steps % self.n_check == 0:
-            self.wake_near(min(self.end_position(k)[1] for k in self.b.ends))
+        if self.steps % self.n_check == 0 and (self.laid is not None or self.core is not None):
+            u_ends = {k: self.end_position(k)[1] for k in self.b.ends}
+            if self.laid is not None:
+                self.wake_near(min(u_ends.values()))
+            if self.core is not None:
+                self.core.update(self.core.rolled_m(u_ends, self._x_ends), release=self.prog.t_rev is not None)
 
     def take_torque(self) -> np.ndarray:
         """Each side's drive torque [N m] averaged since the last call."""
