@@ -40,10 +40,9 @@ def column_patch_kg_m2(q) -> np.ndarray:
 
 
 HARD_SOLIMP = [0.9999, 0.9999, 0.001, 0.5, 2.0]
-"""Impedance of the clamp's welds and the roll core's hinge locks: near 1, so that the solver gives
-them the force the load needs (MuJoCo's soft equalities are mass-normalised: at its default 0.9-0.95
-the locks of light fragments under the outer turn's pressure gave way by 0.1-0.37 rad, and the
-roll slipped)."""
+"""Impedance of the roll core's hinge locks: near 1, so that the solver gives them the force the
+load needs (MuJoCo's soft equalities are mass-normalised: at its default 0.9-0.95 the locks of light
+fragments under the outer turn's pressure gave way by 0.1-0.37 rad, and the roll slipped)."""
 
 
 def clamped_rows(lengths: np.ndarray, clamp_m: float) -> int:
@@ -179,7 +178,10 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
                                      objtype=mujoco.mjtObj.mjOBJ_BODY, name1=names[r, c], name2=shaft_body)
             weld.data[:] = 0.0
             weld.data[10] = 1.0  # torquescale
-            weld.solimp = HARD_SOLIMP
+            # (MuJoCo's soft weld: with HARD_SOLIMP the clamp, stiff against the felt's
+            # under-damped give under the shaft, set the laid quilt bouncing off the roof at the
+            # start of Table 2 case 4 on 80 rows, a 74-102 N m spike; soft, it gives at most 0.9 mm
+            # and about 1 deg over the default's roll-up)
             # and no contact with it (the chords' middles sit a sagitta l^2 / 8 rho nearer)
             spec.add_exclude(bodyname1=names[r, c], bodyname2=shaft_body)
     return names, faces

@@ -5,8 +5,9 @@ synchronisation correction of the double layout), ``mj_step1`` (positions, veloc
 contacts' spring rates and the lateral bushing wrenches in numpy written to ``xfrc_applied``,
 ``mj_step2`` (forces, constraint solve, integration), and every
 :data:`quiltroll.sleeping.CHECK_PERIOD_S` the sleepers' check (waking those the roll has come
-near, and in a release putting the quilt laid back behind it to sleep again), on a cadence of
-its own, not the record's. It accumulates the drive torque over the
+near, and in a release putting the quilt laid back behind it to sleep again) and the roll core's
+(:mod:`quiltroll.roll_core`, when ``numerics.core_turns`` > 0), on a cadence of its own, not the
+record's. It accumulates the drive torque over the
 record interval, the drive's work and, with an energy ledger, the energy booked per step.
 """
 
