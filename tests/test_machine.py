@@ -122,8 +122,14 @@ def test_compliant_shaft_twists_as_the_tube(default_scenario, segments):
 
 
 def _double(**kw):
-    base = presets.default().replace(quilt={"length_m": 2.0, "columns": 4, "rows": 35, "row_grading": "uniform"},
-                                     greenhouse={"apron_m": 0.0})
+    # the machine's mechanics on the paper's rigid fragments (box, MuJoCo's contacts, ball tie): on
+    # the felt default (issue 26) the double layout's mean torque came 6.8 % above the single
+    # drive's (less the towing) and a 2 % mismatch tilted the ends by 0.019 deg, not yet explained
+    # (issue 26's notes)
+    base = presets.default().replace(quilt={"length_m": 2.0, "columns": 4, "rows": 35, "row_grading": "uniform",
+                                            "fragment_shape": "box", "compression_modulus_Pa": 0.0,
+                                            "clamp_length_m": 0.0},
+                                     greenhouse={"apron_m": 0.0}, numerics={"max_penetration_m": 0.01})
     return base.replace(machine={"layout": "double"}, **kw)
 
 

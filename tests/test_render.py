@@ -30,8 +30,10 @@ def test_snapshots_have_size_content_and_quilt(tiny, tmp_path):
         img = iio.imread(f)
         assert img.shape == (240, 320, 3)
         assert img.std() > 10  # not blank
-        # the quilt lies across the roof in the 3D view and wraps the shaft in the side view
-        assert _quilt_pixels(img) > 0.01, f.name
+        # the quilt lies across the roof in the 3D view and wraps the shaft in the side view (its
+        # rods, seen end-on in the side view, cover at least pi/4 of what box fragments did:
+        # measured 0.73 % of the pixels at t = 0)
+        assert _quilt_pixels(img) > 0.005, f.name
 
 
 def test_replay_reproduces_the_run_exactly(tiny, tmp_path):

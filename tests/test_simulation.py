@@ -42,9 +42,18 @@ def test_energy_balance(small_grid_run):
     assert e["potential_J"] - e["potential0_J"] > 0.8 * e["motor_J"]
 
 
+RIGID = {"fragment_shape": "box", "compression_modulus_Pa": 0.0, "clamp_length_m": 0.0}
+"""The paper's rigid-fragment model (the default until issue 26): box fragments on MuJoCo's
+contacts, the ball tie."""
+
+
 def test_no_interpenetration(small_grid_run):
-    # deepest contact over the run stays under 20 % of the quilt thickness (3 mm of 15 mm)
-    assert small_grid_run.channels["max_penetration_m"].max() < 0.2 * 0.015
+    # the felt's contacts: the depth is the felt's compression, under half the thickness (measured
+    # 3.5 mm of 15 mm, the shaft pressing the laid quilt at the start)
+    assert small_grid_run.channels["max_penetration_m"].max() < 0.5 * 0.015
+    # MuJoCo's rigid contacts: the deepest contact stays under 20 % of the thickness (3 mm of 15 mm)
+    rigid = engine.simulate(_roof_only(columns=3, **RIGID), duration_s=12.0)
+    assert rigid.channels["max_penetration_m"].max() < 0.2 * 0.015
 
 
 def test_reduced_model_equals_the_full_grid(small_grid_run):
@@ -102,8 +111,9 @@ def test_sleeping_laid_quilt_carries_the_same_load(small_grid_run):
 
 @pytest.fixture(scope="module")
 def refinement():
-    """Single-column quilt at 35 and 70 rows, the first 40 s of the roll-up."""
-    return {rows: engine.simulate(_roof_only(columns=1, rows=rows), duration_s=40.0) for rows in (35, 70)}
+    """Single-column quilt of the paper's rigid fragments at 35 and 70 rows, the first 40 s of the
+    roll-up (rigid layers: Eq. 12's nominal thickness; the felt's compressed roll is smaller)."""
+    return {rows: engine.simulate(_roof_only(columns=1, rows=rows, **RIGID), duration_s=40.0) for rows in (35, 70)}
 
 
 def _after_start(res):
@@ -190,7 +200,8 @@ def test_a_divergence_stops_the_run_at_its_step_not_at_the_next_record():
 def test_short_quilt_on_gentle_slope_does_not_sink_into_roof():
     # regression: with a cylinder roof and MuJoCo's native CCD the lowest fragment sank 11 mm into
     # the roof within 0.1 s for a 1.0 m quilt (roll on a 31 deg slope); the convex hull roof holds
-    sc = presets.default().replace(quilt={"length_m": 1.0, "columns": 1, "rows": 35, "row_grading": "uniform"},
+    # (MuJoCo's rigid contacts, the paper's boxes: on the felt the depth is its compression)
+    sc = presets.default().replace(quilt={"length_m": 1.0, "columns": 1, "rows": 35, "row_grading": "uniform", **RIGID},
                                    greenhouse={"apron_m": 0.0})
     res = engine.simulate(sc, duration_s=3.0)
     assert res.summary["stable"]
