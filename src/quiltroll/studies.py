@@ -451,10 +451,12 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall, s
              "speed are inconsistent (docs/paper.md, item 7). Where the slope at the peak "
              "differs from 25-30 deg, the reason is the balance in Eq. 13 of a growing roll weight and radius "
              "against a falling slope on our assumed arc roof, and the polygon bumps of the coarse grid.")
-    differs = ("Where our result differs from the paper's: the simulated load lies above the quasi-static theory "
-               "(mean sim/theory in the table), and the raw peak is set by once-per-turn bumps (the roll climbing "
-               "the step at the quilt's start) and, at the paper's 35 rows, by the polygon of coarse fragments; "
-               "the paper's 2 N m agreement with theory holds only for the mean at fine discretisation "
+    ratios = [r["mean_ratio"] for r in rows if r.get("mean_ratio") == r.get("mean_ratio")] or [float("nan")]
+    versus = "above" if min(ratios) > 1.0 else "below" if max(ratios) < 1.0 else "close to"
+    differs = (f"Where our result differs from the paper's: the simulated mean load lies {versus} the quasi-static "
+               f"theory's (mean sim/theory {min(ratios):.2f}-{max(ratios):.2f} in the table), and the raw peak is set "
+               "by once-per-turn bumps (the roll climbing "
+               "the step at the quilt's start) and, at the paper's 35 rows, by the polygon of coarse fragments "
                "(see the convergence study and README).")
     figs = "\n\n".join(f"![{n}](fig9_{n}.png)" for n in results)
     sections = [
