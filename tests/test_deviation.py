@@ -184,7 +184,10 @@ def test_full_scale_mismatch_runs_past_where_cylinder_segments_diverged():
     the neighbouring column a contact 106 mm deep, which kicked the quilt's hinges to 1400 rad/s
     in one step. The capsules are smooth there: 20 s without a bad state, every contact shallower
     than the felt's thickness (30 mm). On the grid it diverged on: 6 columns and segments."""
-    sc = scenario.load(EXAMPLES / "deviation_mismatch.toml").replace(quilt={"columns": 6}, machine={"shaft_segments": 6})
+    # (on the paper's rigid fragments, as measured: issue 26's felt has not been run at full scale)
+    sc = scenario.load(EXAMPLES / "deviation_mismatch.toml").replace(
+        quilt={"columns": 6, "fragment_shape": "box", "compression_modulus_Pa": 0.0, "clamp_length_m": 0.0},
+        machine={"shaft_segments": 6})
     assert sc.numerics.timestep_s == "auto"
     res = engine.simulate(sc, duration_s=20.0)
     assert res.summary["stable"], res.summary["stop_reason"]
@@ -199,7 +202,9 @@ def test_full_scale_crooked_quilt_on_12_columns_runs_through_its_start():
     1 ms the edge column at the long end, its wound layers pressed on the tube with up to 27 kN
     on two contacts, fluttered from 4.5 s on and the run diverged at 5.95 s. 8 s without a bad
     state, past the tube's bow (largest near 6 s), every contact shallower than the felt (30 mm)."""
-    sc = scenario.load(EXAMPLES / "deviation_length.toml")
+    # (on the paper's rigid fragments, as measured: issue 26's felt has not been run at full scale)
+    sc = scenario.load(EXAMPLES / "deviation_length.toml").replace(
+        quilt={"fragment_shape": "box", "compression_modulus_Pa": 0.0, "clamp_length_m": 0.0})
     assert sc.quilt.n_columns == 12 and sc.numerics.timestep_s == deviation_study.MAX_STEP_S["length"]
     res = engine.simulate(sc, duration_s=8.0)
     assert res.summary["stable"], res.summary["stop_reason"]

@@ -7,11 +7,17 @@ from quiltroll import engine, presets
 
 pytestmark = pytest.mark.slow
 
+RIGID = {"fragment_shape": "box", "compression_modulus_Pa": 0.0, "clamp_length_m": 0.0}
+"""These whole roll-ups check the paper's rigid-fragment model (the default until issue 26: box
+fragments on MuJoCo's contacts, the ball tie), with the figures measured on it; the felt default's
+convergence is the README's ("The quilt model")."""
+
 
 def test_default_3d_rollup_is_stable_and_matches_reduced_model():
     # the paper's setup, 35 x 10 fragments, to the end of the roll-up (the default's grid until
     # issue 24: examples/paper_grid.toml)
-    sc = presets.default().replace(quilt={"rows": 35, "row_grading": "uniform", "grid": "full"})
+    sc = presets.default().replace(quilt={"rows": 35, "row_grading": "uniform", "grid": "full", **RIGID},
+                                   numerics={"max_penetration_m": 0.01})
     full = engine.simulate(sc)
     s = full.summary
     assert s["stable"] and s["stop_reason"] == "wound"
@@ -45,8 +51,8 @@ def test_full_rollup_converges_towards_theory():
     ratios, ripple = {}, {}
     for rows in (35, 70, 130):
         sc = presets.default().replace(quilt={"length_m": 2.0, "columns": 1, "rows": rows, "row_grading": "uniform",
-                                              "bending_stiffness_Nm": 0.0},
-                                       greenhouse={"apron_m": 0.0})
+                                              "bending_stiffness_Nm": 0.0, **RIGID},
+                                       greenhouse={"apron_m": 0.0}, numerics={"max_penetration_m": 0.01})
         res = engine.simulate(sc)
         assert res.summary["stable"] and res.summary["stop_reason"] == "wound"
         on = res.channels["t_s"] > 3.0
@@ -67,7 +73,8 @@ def test_graded_and_uniform_rows_wind_the_same_curve():
 
     from quiltroll import scenario, studies
 
-    base = scenario.load(Path(__file__).parent.parent / "examples" / "thin_shaft_points.toml")
+    base = scenario.load(Path(__file__).parent.parent / "examples" / "thin_shaft_points.toml").replace(
+        quilt=RIGID, numerics={"max_penetration_m": 0.01})
     runs = {g: engine.simulate(base.replace(quilt={"rows": 130, "row_grading": g, "columns": 1}))
             for g in ("uniform", "roll")}
     for res in runs.values():
@@ -90,7 +97,7 @@ def test_full_scale_template_grid_is_converged():
     grid-independent to that accuracy (docs/assumptions.md, "Full-scale templates")."""
     from quiltroll import scenario, studies
 
-    sc = scenario.load("liaoshen_60x8")
+    sc = scenario.load("liaoshen_60x8").replace(quilt=RIGID)
     assert sc.quilt.rows == 166 and sc.quilt.row_grading == "roll"
     res = studies.run_many({"template": sc, "finer": sc.replace(quilt={"rows": 250})}, jobs=2)
     figures = {}
