@@ -19,12 +19,13 @@ engine makes it part of the core:
 Rows join the core in order from the quilt's end (the rolled length only grows while winding), so
 the core is always the rows below one boundary. Once the drive has reversed (a release) rows
 leave it again, from the outside in, when they come within ``core_turns`` +
-:data:`RELEASE_MARGIN_TURNS` of the surface, with their hinge damping and collision bits restored
-(their hinges were locked, so they wake at rest relative to the roll).
+:data:`RELEASE_MARGIN_TURNS` of the surface, with their hinge locks switched off and collision bits
+restored (their hinges were locked, so they wake at rest relative to the roll).
 
 The core needs the clamp (``quilt.clamp_length_m > 0``): through the paper's spherical tie alone a
-rigid core could turn about the tie, so without a clamp there is none. Checked against the
-all-awake model on the same grid: tests/test_roll_core.py.
+rigid core could turn about the tie, so without a clamp there is none. Measured against the
+all-awake model on the same grid in docs/numerics.md (it fails a 2 % bar, hence off by default);
+tests/test_quilt_model.py checks that it holds its rows and empties in a release.
 """
 
 from __future__ import annotations
