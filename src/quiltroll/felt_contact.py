@@ -66,27 +66,39 @@ class FeltContacts:
         geoms = con.geom[:ncon]
         comp = self.compliance[geoms].sum(axis=1)
         adr = con.efc_address[:ncon]
-        idx = np.nonzero((comp > 0) & (adr >= 0))[0]
-        if len(idx) == 0:
-            return
+        felt = (comp > 0) & (adr >= 0)
+        if felt.all():  # (usually: every contact has a fragment in it; no gather needed)
+            idx = slice(None)
+            npts = ncon
+        else:
+            idx = np.nonzero(felt)[0]
+            npts = len(idx)
+            if npts == 0:
+                return
+            geoms, comp, adr = geoms[idx], comp[idx], adr[idx]
         # the felt stiffens: the strain of the faces in contact is the depth over their depths
-        strain = np.maximum(-con.dist[idx], 0.0) / self.depth[geoms[idx]].sum(axis=1)
-        comp = comp[idx] / secant_ratio(strain, self.b)
+        strain = np.maximum(-con.dist[:ncon][idx], 0.0) / self.depth[geoms].sum(axis=1)
+        comp = comp / secant_ratio(strain, self.b)
         # MuJoCo writes the points of one geom pair one after another: count each run of a pair
-        key = geoms[idx, 0] * model.ngeom + geoms[idx, 1]
-        starts = np.flatnonzero(np.concatenate([[True], key[1:] != key[:-1]]))
-        runs = np.diff(np.append(starts, len(key)))
-        k_point = 1.0 / (comp * np.repeat(runs, runs))
-        dim = con.dim[idx]
+        # (one point a pair, as on the planar quilt's spheres, needs no count)
+        key = geoms[:, 0] * model.ngeom + geoms[:, 1]
+        new_pair = key[1:] != key[:-1]
+        if not new_pair.all():
+            starts = np.flatnonzero(np.concatenate([[True], new_pair]))
+            runs = np.diff(np.append(starts, npts))
+            comp = comp * np.repeat(runs, runs)
+        k_point = 1.0 / comp
+        dim = con.dim[:ncon][idx]
         rows = np.where(dim > 1, 2 * (dim - 1), 1)
-        s = k_point * (1.0 - IMPEDANCE) * data.efc_diagA[adr[idx]] / rows
+        s = k_point * (1.0 - IMPEDANCE) * data.efc_diagA[adr] / rows
         over = s > self.s_max
         self.capped += int(over.sum())
-        self.points += len(idx)
+        self.points += npts
         s = np.minimum(s, self.s_max)
-        con.solref[idx, 0] = -s
-        con.solref[idx, 1] = -2.0 * self.zeta * np.sqrt(s)
-        con.solimp[idx] = self.solimp
+        solref = con.solref[:ncon]
+        solref[idx, 0] = -s
+        solref[idx, 1] = -2.0 * self.zeta * np.sqrt(s)
+        con.solimp[:ncon][idx] = self.solimp
         mujoco.mj_makeConstraint(model, data)
         mujoco.mj_projectConstraint(model, data)
         mujoco.mj_referenceConstraint(model, data)

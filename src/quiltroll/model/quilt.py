@@ -112,6 +112,7 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
     names = np.empty((nr, nc), dtype=object)
     faces: list[tuple[str, float, float]] = []
     core = core_turns(sc) > 0
+    planar = planar_quilt(sc)
     for c in range(nc):
         lengths = all_lengths[:, c]
         h = q.thickness_m * h_scale[c]
@@ -138,8 +139,8 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
                 pos, quat = [0.0, lengths[r - 1], 0.0], _quat(rel)
             body = parent.add_body(name=f"frag_r{r:02d}_c{c:02d}", pos=pos, quat=quat)
             if r == 0:
-                body.add_joint(name=f"ridge_c{c:02d}", type=mujoco.mjtJoint.mjJNT_BALL,
-                               damping=q.hinge_damping_Nms)
+                body.add_joint(name=f"ridge_c{c:02d}", type=mujoco.mjtJoint.mjJNT_HINGE if planar else
+                               mujoco.mjtJoint.mjJNT_BALL, axis=[1, 0, 0], damping=q.hinge_damping_Nms)
             else:
                 body.add_joint(name=f"hinge_r{r:02d}_c{c:02d}", type=mujoco.mjtJoint.mjJNT_HINGE,
                                axis=[1, 0, 0], damping=q.hinge_damping_Nms,
@@ -153,7 +154,7 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
                               size=[0.5 * lx, 0.5 * ly, 0.5 * h], pos=[0, 0.5 * ly, 0], mass=frag_mass, **common)
                 faces.append((f"geom_r{r:02d}_c{c:02d}", lx * ly, 0.5 * h))
             else:
-                _round_fragment(body, f"geom_r{r:02d}_c{c:02d}", lx, ly, h, frag_mass, common, faces)
+                _round_fragment(body, f"geom_r{r:02d}_c{c:02d}", lx, ly, h, frag_mass, common, faces, planar)
             names[r, c] = body.name
             parent = body
         if q.fragment_shape == "round":
@@ -200,6 +201,20 @@ quilt never collide: rods of fragments shorter than half the thickness overlap w
 turn, far beyond."""
 
 
+def planar_quilt(sc: Scenario) -> bool:
+    """True where the quilt moves in the cross-section only: the single layout's reduced round
+    quilt, one column of full width whose every joint (the ridge's too) turns about the shaft's
+    axis, on a shaft that slides in the cross-section and turns about its axis.
+
+    Its rods then collide as spheres in the middle section, one contact point for each pair that
+    touches (a capsule on a capsule or a facet gives two, at its ends, which in a plane carry the
+    same force between them), and carry capsules that are only seen (``contype`` 0). The felt's
+    stiffness is the pair's either way (:mod:`quiltroll.felt_contact`). Measured on the default's
+    70 rows, back to back: the raw peak, 1 s peak and mean 0.4-0.6 % below the capsules', with half
+    the contact points and 1.35x the speed (bench/NOTES.md)."""
+    return sc.machine.layout == "single" and sc.quilt.n_columns == 1 and sc.quilt.fragment_shape == "round"
+
+
 def rods(ly: float, h: float) -> int:
     """Rods of a round fragment ``ly`` long on a quilt ``h`` thick (:data:`ROUND_SPACING`)."""
     return max(1, math.ceil(ly / (ROUND_SPACING * h) - 1e-9))
@@ -218,10 +233,11 @@ def _exclude_overlapping(spec: mujoco.MjSpec, names, lengths: np.ndarray, h: flo
 
 
 def _round_fragment(body, name: str, lx: float, ly: float, h: float, mass: float, common: dict,
-                    faces: list) -> None:
+                    faces: list, planar: bool = False) -> None:
     """A fragment of rods: ``k = ceil(ly / (ROUND_SPACING h))`` capsules of radius ``h/2`` across the
     width, evenly along its length, carrying the slab's mass and inertia (``lx`` x ``ly`` x ``h``).
-    A quilt of rods is smooth: no corner catches on a layer, however short the fragment."""
+    A quilt of rods is smooth: no corner catches on a layer, however short the fragment. ``planar``
+    (:func:`planar_quilt`): each rod collides as a sphere at its middle."""
     k = rods(ly, h)
     body.explicitinertial = True
     body.mass = mass
@@ -232,9 +248,14 @@ def _round_fragment(body, name: str, lx: float, ly: float, h: float, mass: float
     half = max(0.5 * (lx - h), 0.25 * lx)
     for j in range(k):
         gname = name if j == 0 else f"{name}_{j}"
-        body.add_geom(name=gname, type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.5 * h, half, 0],
-                      pos=[0.0, (j + 0.5) * ly / k, 0.0], quat=[math.sqrt(0.5), 0, math.sqrt(0.5), 0],
-                      mass=0.0, **common)
+        rod = dict(type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[0.5 * h, half, 0], pos=[0.0, (j + 0.5) * ly / k, 0.0],
+                   quat=[math.sqrt(0.5), 0, math.sqrt(0.5), 0], mass=0.0)
+        if planar:  # collides in the middle section (a sphere in group 3, not drawn); seen whole
+            body.add_geom(name=gname, type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.5 * h, 0, 0], pos=rod["pos"],
+                          mass=0.0, group=3, **common)
+            body.add_geom(name=f"{gname}_look", contype=0, conaffinity=0, rgba=common["rgba"], **rod)
+        else:
+            body.add_geom(name=gname, **rod, **common)
         faces.append((gname, lx * ly / k, 0.5 * h))
 
 
