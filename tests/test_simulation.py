@@ -236,11 +236,12 @@ def test_roof_contacts_take_the_scenarios_time_constant():
     sc = _roof_only(columns=1, rows=20).replace(contact={"timeconst_s": 0.006, "dampratio": 0.8})
     b = build(sc)
     d = mujoco.MjData(b.model)
-    roof = b.model.geom("roof").id
+    # the roof's geoms: one hull, or the planar quilt's facet plates (roof, roof_001, ...)
+    roof = [g for g in range(b.model.ngeom) if b.model.geom(g).name.startswith("roof")]
     for _ in range(50):
         mujoco.mj_step(b.model, d)
     con = d.contact[: d.ncon]
-    on_roof = (con.geom1 == roof) | (con.geom2 == roof)
+    on_roof = np.isin(con.geom1, roof) | np.isin(con.geom2, roof)
     assert on_roof.sum() >= 5  # the laid quilt lies on it
     np.testing.assert_allclose(con.solref[on_roof], np.tile([0.006, 0.8], (int(on_roof.sum()), 1)))
 

@@ -26,7 +26,7 @@ from quiltroll.model.built import Built
 from quiltroll.model.bushings import _bushings, coordinate_inverse_mass, coupled_omega_max
 from quiltroll.model.double import _add_double_machine
 from quiltroll.model.options import DT_MAX_S, DT_SAFETY, _timestep, finish_options, set_options
-from quiltroll.model.quilt import (_add_quilt, _implicit_hinge_springs, clamped_rows, column_lengths_m,
+from quiltroll.model.quilt import (_add_quilt, _implicit_hinge_springs, clamped_rows, column_lengths_m, planar_quilt,
                                    column_scales, free_end)
 from quiltroll.model.roof import _roof_geom
 from quiltroll.model.shaft import _add_drive, _add_shaft, shaft_joint_stiffness
@@ -48,7 +48,7 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     solref = [sc.contact.timeconst_s, sc.contact.dampratio]
 
     double = sc.machine.layout == "double"
-    _roof_geom(spec, profile, 0.5 * sc.greenhouse.length_m + 0.05, sc, solref)
+    _roof_geom(spec, profile, 0.5 * sc.greenhouse.length_m + 0.05, sc, solref, facets=planar_quilt(sc))
     # Initial layout: joint points on the roof offset by half a thickness + gap; the shaft sits on
     # the quilt's lower end (the layer to be wound lies between roll and roof), on its thickest column.
     h_max = q.thickness_m * float(column_scales(q)[0].max())
