@@ -189,9 +189,14 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
 
 
 ROUND_SPACING = 1.0
-"""Largest distance between the rods of a round fragment, in quilt thicknesses: a layer nests
-into the grooves of the one below by at most ``1 - sqrt(1 - (s / 2h)^2)``, 3.2 % of the thickness
-at ``s = h``, and a laid layer's face is wavy by ``(1 - sqrt(3/4)) h / 2``, 6.7 % of ``h``."""
+"""Largest distance between the rods of a round fragment, in quilt thicknesses. A rod resting in
+the groove of two rods ``s`` apart sits ``1 - sqrt(1 - (s / 2h)^2)`` of the thickness lower than
+on a flat face: 13.4 % at ``s = h``, 3.2 % at ``h/2``. In the default's roll (70 graded rows, the
+rods 0.7-1.0 h apart) the layers' contact normals lie 29 deg off the radial on average
+(cos 0.872): the layers nest by 13 %, as much as the felt compresses them there (16.6 %). Refining
+the spacing at 70 rows moved the 1 s peak from 14.85 to 15.84 (0.5 h) and 16.33 N m (0.25 h), the
+mean from 10.05 to 10.42 and 10.68 N m; on 280 rows the rods are 0.3-0.5 h apart anyway
+(docs/numerics.md, "The rods' spacing")."""
 
 
 EXCLUDE_WITHIN = 1.25

@@ -52,7 +52,8 @@ def _roof_geom(spec: mujoco.MjSpec, profile: RoofProfile, half_len: float, sc: S
     low = -0.01  # the hull's base just below the ground: the roof body reads as the greenhouse
     sect = np.vstack([yz, [[yz[-1, 0], low], [yz[0, 0], low]]])
     verts = np.concatenate([np.column_stack([np.full(len(sect), s * half_len), sect]) for s in (-1, 1)])
-    if facets:
+    spec.add_mesh(name="roof_mesh", uservert=verts.reshape(-1).tolist())
+    if facets:  # the plates collide (group 3, not drawn); the hull is drawn
         t = FACET_PLATE_M
         for i, (a, b) in enumerate(zip(yz[:-1], yz[1:])):
             chord = b - a
@@ -63,9 +64,10 @@ def _roof_geom(spec: mujoco.MjSpec, profile: RoofProfile, half_len: float, sc: S
             centre = 0.5 * (a + b) - 0.5 * t * normal
             body.add_geom(name="roof" if i == 0 else f"roof_{i:03d}", type=mujoco.mjtGeom.mjGEOM_BOX,
                           size=[half_len, 0.5 * length, 0.5 * t], pos=[0.0, *centre],
-                          quat=[math.cos(0.5 * angle), math.sin(0.5 * angle), 0, 0], **common)
+                          quat=[math.cos(0.5 * angle), math.sin(0.5 * angle), 0, 0], group=3, **common)
+        body.add_geom(name="roof_look", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="roof_mesh", contype=0,
+                      conaffinity=0, rgba=common["rgba"])
     else:
-        spec.add_mesh(name="roof_mesh", uservert=verts.reshape(-1).tolist())
         body.add_geom(name="roof", type=mujoco.mjtGeom.mjGEOM_MESH, meshname="roof_mesh", **common)
     if profile.apron_m > 0:
         body.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1],
