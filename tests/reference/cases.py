@@ -270,6 +270,23 @@ def bit_differences(channels: dict, summary: dict, ref_channels: dict, ref_summa
     return out + [k for k, v in ref.items() if k not in LANCZOS and got.get(k, KeyError) != v]
 
 
+COUNTS = {"mean_contacts": ("felt_contacts.points_per_step",)}
+"""Summary figures that count the same events as another: where the twins moved the key's count,
+the values' are not reproducible either, though a twin may leave an integer count equal by chance.
+(double_uneven_quilt: its twins moved ``mean_contacts``, the contact points over the records, and
+left the felt's points over every step equal; on an AVX2 processor the latter came out 2 points
+higher over 647 steps, the references' being AVX-512's, every channel's steady part within TOL.)"""
+
+
+def with_counts(unsteady) -> list[str]:
+    """``unsteady`` with the figures that count what an unsteady one counts (:data:`COUNTS`)."""
+    out = set(unsteady)
+    for key, also in COUNTS.items():
+        if key in out:
+            out |= set(also)
+    return sorted(out)
+
+
 def load(name: str) -> dict:
     """Case ``name``'s reference: ``channels``, ``summary``, ``versions``, ``steady`` (None: all)
     and ``unsteady`` (:func:`steadiness`)."""
@@ -278,6 +295,7 @@ def load(name: str) -> dict:
         raise FileNotFoundError(f"no reference for case {name}: python tests/reference/cases.py --write {name}")
     ref = np.load(path)
     meta = json.loads(str(ref["steadiness"])) if "steadiness" in ref.files else {"steady": None, "unsteady": []}
+    meta["unsteady"] = with_counts(meta["unsteady"])
     return {"channels": {k[3:]: ref[k] for k in ref.files if k.startswith("ch_")},
             "summary": json.loads(str(ref["summary"])), "versions": json.loads(str(ref["versions"])), **meta}
 
@@ -290,7 +308,7 @@ def write(names, check: bool = True) -> None:
         meta = {"steady": None, "unsteady": []}
         if check:
             steady, unsteady, worst = steadiness(res, [run_case(name, twin) for twin in TWINS])
-            meta = {"steady": steady, "unsteady": unsteady}
+            meta = {"steady": steady, "unsteady": with_counts(unsteady)}
         np.savez_compressed(HERE / f"{name}.npz", summary=summary_text(res.summary), versions=json.dumps(versions()),
                             steadiness=json.dumps(meta), **{f"ch_{k}": v for k, v in res.channels.items()})
         print(name, res.summary["stop_reason"], f"{res.summary['sim_s']:.2f} s", f"{res.summary['wall_s']:.1f} s wall",
