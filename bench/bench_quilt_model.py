@@ -3,11 +3,12 @@
 (box fragments on MuJoCo's contacts, the ball tie: the default until issue 26), each a whole
 roll-up of the reduced model on the default's 70 graded rows, one after the other in this process.
 
-    python bench/bench_quilt_model.py [--rows 70] [--core 0]
+    python bench/bench_quilt_model.py [--rows 70] [--core 0] [--in-3d]
 
 Prints each one's wall time, steps, contacts per step and torque figures, and the wall-time ratio
-(new / old). ``--core T`` runs the new model with ``numerics.core_turns = T`` as well. Compare
-only runs made back to back.
+(new / old). ``--core T`` runs the new model with ``numerics.core_turns = T`` as well; ``--in-3d``
+the new model built in 3D as well (capsules, the roof's hull, a ball at the ridge: what the
+planar quilt replaced, ``model.quilt.planar_quilt``). Compare only runs made back to back.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--rows", type=int, default=70)
     ap.add_argument("--core", type=float, default=0.0)
+    ap.add_argument("--in-3d", action="store_true")
     args = ap.parse_args()
     rows = {"quilt": {"rows": args.rows}}
     new = _run("round felt, clamp", scenario.load(None, rows))
@@ -46,6 +48,15 @@ def main() -> None:
         core = _run(f"round felt, clamp, core {args.core:g} turns",
                     scenario.load(None, rows | {"numerics": {"core_turns": args.core}}))
         print(f"wall ratio core / new: {core / new:.2f}")
+    if args.in_3d:
+        import importlib
+
+        from quiltroll.model import quilt as quilt_model
+
+        for module in (quilt_model, importlib.import_module("quiltroll.model.build")):
+            module.planar_quilt = lambda sc: False
+        in_3d = _run("round felt, clamp, in 3D", scenario.load(None, rows))
+        print(f"wall ratio planar / 3D: {new / in_3d:.2f}")
 
 
 if __name__ == "__main__":
