@@ -341,13 +341,14 @@ def test_run_progress_plot_summary_equal_the_cli_and_zip(page, tmp_path):
 
 
 def test_cancel_keeps_partial_results(page):
-    # the default grid: slow enough to be caught running (about 0.6-4 s wall per simulated s)
-    job = _start(page, "30")
+    # the default grid: slow enough to be caught running (0.2-0.4 s wall per simulated s since issue
+    # 26's planar quilt, so 120 s simulated last 25-50 s; 30 s lasted 18-120 s before it)
+    job = _start(page, "120")
     progress = job.get_by_test_id("job-progress")
     _until(page, job, "job-state", "^running")
     _until(page, job, "job-progress", "simulated 0.0 s", absent=True)
     expect(job.get_by_test_id("job-state")).to_have_text("running")
-    assert "of 30.0 s" in progress.inner_text() and "ETA" in progress.inner_text()
+    assert "of 120.0 s" in progress.inner_text() and "ETA" in progress.inner_text()
     _shot(page, "running")
     job.get_by_test_id("job-cancel").click()
     _until(page, job, "job-state", ENDED)
@@ -355,7 +356,7 @@ def test_cancel_keeps_partial_results(page):
     job.get_by_test_id("job-show").click()
     expect(page.get_by_test_id("summary-stop_reason")).to_have_text("interrupted")
     sim = float(page.get_by_test_id("summary-sim_s").inner_text())
-    assert 0.0 < sim < 30.0
+    assert 0.0 < sim < 120.0
     expect(page.locator("[data-testid=torque-plot].js-plotly-plot")).to_be_visible()
 
 
