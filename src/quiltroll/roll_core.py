@@ -60,7 +60,7 @@ class RollCore:
         self.first_clamped = np.array([nr - clamped_rows(lengths[:, c], sc.quilt.clamp_length_m) for c in range(nc)])
         self.u_end0 = built.u_end0_m
         q = sc.quilt
-        self.x_c = -0.5 * q.width_m + (np.arange(nc) + 0.5) * q.column_width_m
+        self.x_c = np.array(q.column_centres_m)
         self.r0, self.h = sc.shaft.radius_m, q.thickness_m
         body = built.frag_body
         self.geoms = [[np.flatnonzero(model.geom_bodyid == body[r, c]) for c in range(nc)] for r in range(nr)]

@@ -203,6 +203,11 @@ class Quilt:
         """Fragment extent along the shaft [m]."""
         return self.width_m / self.n_columns
 
+    @property
+    def column_centres_m(self) -> list[float]:
+        """Each built column's centre along the shaft [m], the quilt centred on the shaft's middle."""
+        return [-0.5 * self.width_m + (c + 0.5) * self.column_width_m for c in range(self.n_columns)]
+
 
 @dataclass(frozen=True)
 class Shaft:

@@ -82,7 +82,7 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     else:
         _add_shaft(spec, sc, center0, solref, round_quilt=q.fragment_shape == "round")
     # the axis above each column (straight between the outer columns' axis points)
-    x_cols = -0.5 * q.width_m + (np.arange(lengths.shape[1]) + 0.5) * q.column_width_m
+    x_cols = q.column_centres_m
     axis_cols = [axis_ends[0] + (x + half) / (2 * half) * (axis_ends[1] - axis_ends[0]) for x in x_cols]
     names, faces = _add_quilt(spec, sc, profile, solref, axis_cols)
     if not double:

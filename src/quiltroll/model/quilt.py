@@ -125,7 +125,7 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
         # lx bent over the distance of the two fragment centres, k = D lx / l [N m/rad]; at rest
         # flat (the laid quilt is bent to the roof's curvature by the angle between the chords)
         d_col = q.bending_rigidity_Nm * h_scale[c] ** 3
-        x_c = -0.5 * q.width_m + (c + 0.5) * lx
+        x_c = q.column_centres_m[c]
         bits = _EVEN if c % 2 == 0 else _ODD
         parent = spec.worldbody
         for r in range(nr):
