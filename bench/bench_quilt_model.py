@@ -51,10 +51,7 @@ def main() -> None:
     if args.in_3d:
         import importlib
 
-        from quiltroll.model import quilt as quilt_model
-
-        for module in (quilt_model, importlib.import_module("quiltroll.model.build")):
-            module.planar_quilt = lambda sc: False
+        importlib.import_module("quiltroll.model.build").planar_quilt = lambda sc: False  # decided there once
         in_3d = _run("round felt, clamp, in 3D", scenario.load(None, rows))
         print(f"wall ratio planar / 3D: {new / in_3d:.2f}")
 

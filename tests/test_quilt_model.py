@@ -130,13 +130,11 @@ def test_the_core_leaves_in_a_release():
 
 
 def _built_in_3d(monkeypatch):
-    """Build the planar quilt in 3D from here on: capsules, the roof's hull, a ball at the ridge."""
+    """Build the planar quilt in 3D from here on: capsules, the roof's hull, a ball at the ridge
+    (the build decides it once, ``model.build``'s ``planar_quilt``)."""
     import importlib
 
-    from quiltroll.model import quilt as quilt_model
-
     build_module = importlib.import_module("quiltroll.model.build")  # the module, not model.build()
-    monkeypatch.setattr(quilt_model, "planar_quilt", lambda sc: False)
     monkeypatch.setattr(build_module, "planar_quilt", lambda sc: False)
 
 

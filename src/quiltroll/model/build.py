@@ -48,7 +48,8 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     solref = [sc.contact.timeconst_s, sc.contact.dampratio]
 
     double = sc.machine.layout == "double"
-    _roof_geom(spec, profile, 0.5 * sc.greenhouse.length_m + 0.05, sc, solref, facets=planar_quilt(sc))
+    planar = planar_quilt(sc)
+    _roof_geom(spec, profile, 0.5 * sc.greenhouse.length_m + 0.05, sc, solref, facets=planar)
     # Initial layout: joint points on the roof offset by half a thickness + gap; the shaft sits on
     # the quilt's lower end (the layer to be wound lies between roll and roof), on its thickest column.
     h_max = q.thickness_m * float(column_scales(q)[0].max())
@@ -84,7 +85,7 @@ def build(sc: Scenario, *, energy: bool = False) -> Built:
     # the axis above each column (straight between the outer columns' axis points)
     x_cols = q.column_centres_m
     axis_cols = [axis_ends[0] + (x + half) / (2 * half) * (axis_ends[1] - axis_ends[0]) for x in x_cols]
-    names, faces = _add_quilt(spec, sc, profile, solref, axis_cols)
+    names, faces = _add_quilt(spec, sc, profile, solref, axis_cols, planar)
     if not double:
         _add_drive(spec, sc)
     model = spec.compile()

@@ -99,10 +99,12 @@ def _frame_facing(chord_yz: np.ndarray, centre_yz: np.ndarray, mid_yz: np.ndarra
 
 
 def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: list[float],
-               axis_yz: list[np.ndarray]) -> tuple[np.ndarray, list]:
+               axis_yz: list[np.ndarray], planar: bool) -> tuple[np.ndarray, list]:
     """Fragment columns: chains hanging from the ridge, each tied to the shaft, its lowest
     ``quilt.clamp_length_m`` held on it (``axis_yz[c]``: the shaft's axis above column ``c``'s laid
-    end). Returns the body names (rows, cols) and the fragment geoms' faces (name, area, half-depth)."""
+    end); ``planar`` (:func:`planar_quilt`, decided once by the build): a hinge at the ridge and rods
+    that collide as spheres. Returns the body names (rows, cols) and the fragment geoms' faces
+    (name, area, half-depth)."""
     q = sc.quilt
     all_lengths = column_lengths_m(sc)
     nr, nc = all_lengths.shape
@@ -112,7 +114,7 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
     names = np.empty((nr, nc), dtype=object)
     faces: list[tuple[str, float, float]] = []
     core = core_turns(sc) > 0
-    planar = planar_quilt(sc)
+    x_cols = q.column_centres_m
     for c in range(nc):
         lengths = all_lengths[:, c]
         h = q.thickness_m * h_scale[c]
@@ -125,7 +127,7 @@ def _add_quilt(spec: mujoco.MjSpec, sc: Scenario, profile: RoofProfile, solref: 
         # lx bent over the distance of the two fragment centres, k = D lx / l [N m/rad]; at rest
         # flat (the laid quilt is bent to the roof's curvature by the angle between the chords)
         d_col = q.bending_rigidity_Nm * h_scale[c] ** 3
-        x_c = q.column_centres_m[c]
+        x_c = x_cols[c]
         bits = _EVEN if c % 2 == 0 else _ODD
         parent = spec.worldbody
         for r in range(nr):
