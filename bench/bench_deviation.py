@@ -27,10 +27,10 @@ TARGET_RSS_MIB = 1024.0
 
 
 def _case(cause: str, sim_s: float, control: bool) -> dict:
-    from quiltroll import engine, scenario
+    from quiltroll import engine, scenario_io
 
     path = EXAMPLES / ("fullscale_double.toml" if cause == "none" else f"deviation_{cause}.toml")
-    sc = scenario.load(path, overrides={"control": {"enabled": control}})
+    sc = scenario_io.load(path, overrides={"control": {"enabled": control}})
     res = engine.simulate(sc, duration_s=sim_s)
     s = res.summary
     return {"cause": cause, "control": control, "fragments": s["fragments"], "sim_s": s["sim_s"], "wall_s": s["wall_s"],

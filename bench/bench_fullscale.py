@@ -20,9 +20,9 @@ SCENARIO = Path(__file__).resolve().parents[1] / "examples" / "fullscale_liaoshe
 
 
 def _case(grid: str, duration: float | None) -> dict:
-    from quiltroll import engine, scenario, theory
+    from quiltroll import engine, scenario_io, theory
 
-    sc = scenario.load(SCENARIO, overrides={"quilt": {"grid": grid}})
+    sc = scenario_io.load(SCENARIO, overrides={"quilt": {"grid": grid}})
     res = engine.simulate(sc, duration_s=duration)
     s, ch = res.summary, res.channels
     return {"grid": grid, "fragments": s["fragments"], "sim_s": s["sim_s"], "wall_s": s["wall_s"],

@@ -17,7 +17,7 @@ import argparse
 import time
 from pathlib import Path
 
-from quiltroll import scenario
+from quiltroll import scenario_io
 from quiltroll.engine import simulate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -41,18 +41,18 @@ def main() -> None:
     ap.add_argument("--in-3d", action="store_true")
     args = ap.parse_args()
     rows = {"quilt": {"rows": args.rows}}
-    new = _run("round felt, clamp", scenario.load(None, rows))
-    old = _run("box, MuJoCo's contacts", scenario.load(EXAMPLES / "rigid_contacts.toml", rows))
+    new = _run("round felt, clamp", scenario_io.load(None, rows))
+    old = _run("box, MuJoCo's contacts", scenario_io.load(EXAMPLES / "rigid_contacts.toml", rows))
     print(f"wall ratio new / old: {new / old:.2f}")
     if args.core > 0:
         core = _run(f"round felt, clamp, core {args.core:g} turns",
-                    scenario.load(None, rows | {"numerics": {"core_turns": args.core}}))
+                    scenario_io.load(None, rows | {"numerics": {"core_turns": args.core}}))
         print(f"wall ratio core / new: {core / new:.2f}")
     if args.in_3d:
         import importlib
 
         importlib.import_module("quiltroll.model.build").planar_quilt = lambda sc: False  # decided there once
-        in_3d = _run("round felt, clamp, in 3D", scenario.load(None, rows))
+        in_3d = _run("round felt, clamp, in 3D", scenario_io.load(None, rows))
         print(f"wall ratio planar / 3D: {new / in_3d:.2f}")
 
 

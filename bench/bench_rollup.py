@@ -33,7 +33,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco
 import numpy as np
 
-from quiltroll import engine, presets, studies
+from quiltroll import engine, scenario_io, studies
 
 TARGET_3D_WALL_PER_SIM = 0.9
 TARGET_REDUCED140_WALL_S = 10.0
@@ -57,7 +57,7 @@ def bench(label: str, sc, duration_s: float | None, target: tuple[str, float] | 
 
 
 def sweep_speedup() -> dict:
-    base = presets.default().replace(quilt={"grid": "reduced"})
+    base = scenario_io.default().replace(quilt={"grid": "reduced"})
     scs = {f"t{t:.3f}": base.replace(quilt={"thickness_m": t}) for t in (0.012, 0.015, 0.018, 0.02)}
     wall = {}
     for jobs in (1, 2):
@@ -74,7 +74,7 @@ def main() -> None:
     ap.add_argument("--table2", action="store_true", help="also time the Table 2 study (reduced model, all cores)")
     ap.add_argument("--repeat", type=int, default=1, help="runs of each case; the fastest is reported (default 1)")
     args = ap.parse_args()
-    base = presets.default()
+    base = scenario_io.default()
     red = base.replace(quilt={"grid": "reduced"})
     sim_3d = None if args.full else args.sim_s
     awake = {"numerics": {"sleep_ahead_m": 0}}

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from quiltroll import conditions, engine, presets, scenario
+from quiltroll import conditions, engine, scenario, scenario_io
 from quiltroll.errors import ScenarioError
 from quiltroll.presets.table2 import TABLE2
 
@@ -45,20 +45,20 @@ SUMMARY_KEYS = COLUMNS[5:-1]
 # --- the scenarios ------------------------------------------------------------------------------
 
 def _default() -> scenario.Scenario:
-    return presets.default()
+    return scenario_io.default()
 
 
 def _case(name: str) -> Callable[[], scenario.Scenario]:
-    return lambda: presets.default().replace(**TABLE2[name])
+    return lambda: scenario_io.default().replace(**TABLE2[name])
 
 
 def _thin_shaft() -> scenario.Scenario:
-    return scenario.load(ROOT / "examples" / "thin_shaft_points.toml")
+    return scenario_io.load(ROOT / "examples" / "thin_shaft_points.toml")
 
 
 def _liaoshen(cond_name: str) -> Callable[[], scenario.Scenario]:
     def make() -> scenario.Scenario:
-        base, conds = scenario.load_conditions("liaoshen_60x8")
+        base, conds = scenario_io.load_conditions("liaoshen_60x8")
         if cond_name == "dry":
             return base  # the template as it is
         # as `quiltroll size` picks it: the file's own condition of that name, else the built-in one

@@ -5,9 +5,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import pytest  # noqa: E402
 
-from quiltroll import presets  # noqa: E402
+from quiltroll import scenario_io  # noqa: E402
 
 
 @pytest.fixture
 def default_scenario():
-    return presets.default()
+    return scenario_io.default()

@@ -24,12 +24,12 @@ def test_a_failed_write_keeps_the_old_file_and_leaves_no_partial(tmp_path):
 
 
 def test_summary_is_removed_first_and_written_last(tmp_path):
-    from quiltroll import engine, presets
+    from quiltroll import engine, scenario_io
 
     (tmp_path / "summary.json").write_text("{}")
     atomic.begin(tmp_path)
     assert not (tmp_path / "summary.json").exists()  # the old run's summary no longer vouches
-    res = engine.simulate(presets.default().replace(quilt={"columns": 1}), duration_s=0.2)
+    res = engine.simulate(scenario_io.default().replace(quilt={"columns": 1}), duration_s=0.2)
     res.save(tmp_path, summary=False)
     assert not (tmp_path / "summary.json").exists()
     res.save_summary(tmp_path)

@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from quiltroll import engine, presets, report, studies
+from quiltroll import engine, report, scenario_io, studies
 from quiltroll.model import build
 
 
@@ -26,7 +26,7 @@ def builds(monkeypatch):
 
 
 def _small():
-    return presets.default().replace(quilt={"columns": 1, "rows": 10, "grid": "reduced"})
+    return scenario_io.default().replace(quilt={"columns": 1, "rows": 10, "grid": "reduced"})
 
 
 def test_a_run_and_its_report_build_the_model_once(tmp_path, builds):

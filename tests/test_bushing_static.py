@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from quiltroll import presets
+from quiltroll import scenario_io
 from quiltroll.bushing import BushingSet, stiffness_diagonal
 from quiltroll.model.build import DT_MAX_S, DT_SAFETY, coordinate_inverse_mass, coupled_omega_max
 
@@ -29,7 +29,7 @@ def _pair(quilt: dict):
     """The MuJoCo pair, its bushing (critically damped coordinates) and its automatic step."""
     # a pair of the paper's grid (35 uniform rows x 10 columns: 0.3 m x 8.6 cm fragments); the
     # default's reduced model has no bushings
-    sc = presets.default().replace(quilt={"grid": "full", "rows": 35, "row_grading": "uniform"} | quilt)
+    sc = scenario_io.default().replace(quilt={"grid": "full", "rows": 35, "row_grading": "uniform"} | quilt)
     q = sc.quilt
     lx, ly, h = q.column_width_m, float(sc.row_lengths_m[0]), q.thickness_m
     mass = q.areal_density_kg_m2 * lx * ly

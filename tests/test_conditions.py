@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from quiltroll import conditions, engine, presets
+from quiltroll import conditions, engine, scenario_io
 from quiltroll.errors import ScenarioError
 
 
@@ -43,7 +43,7 @@ def test_wet_and_snow_load_the_drive_more_than_dry():
     start), 25 s of the reduced model: the mean drive torque after the ramp is larger wet (twice
     the mass, more friction on the film) and under snow (4.3 times the mass) than dry, and the
     load under snow, wound in with the quilt, exceeds the wet one."""
-    base = presets.default().replace(quilt={"grid": "reduced", "length_m": 2.0}, greenhouse={"apron_m": 0.0})
+    base = scenario_io.default().replace(quilt={"grid": "reduced", "length_m": 2.0}, greenhouse={"apron_m": 0.0})
     means = {}
     for kind in ("dry", "wet", "snow"):
         res = engine.simulate(conditions.apply(base, conditions.DEFAULTS[kind]), duration_s=25.0)

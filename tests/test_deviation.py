@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quiltroll import deviation_study, engine, scenario
+from quiltroll import deviation_study, engine, scenario_io
 from quiltroll.errors import ScenarioError
 from quiltroll.model import build
 
@@ -29,7 +29,7 @@ def small(*overlays):
     for ov in overlays:
         for sec, vals in ov.items():
             data.setdefault(sec, {}).update(vals)
-    return scenario.load(None, data)
+    return scenario_io.load(None, data)
 
 
 def test_quilt_hung_longer_at_one_end_starts_the_shaft_skewed_by_hand():
@@ -153,8 +153,8 @@ def test_study_refuses_an_unknown_cause(tmp_path):
 @pytest.mark.parametrize("cause", [c for c in deviation_study.CAUSES if c != "none"])
 def test_each_cause_example_is_the_base_plus_its_cause(cause):
     """examples/deviation_CAUSE.toml is examples/fullscale_double.toml with the study's overlay."""
-    example = scenario.load(EXAMPLES / f"deviation_{cause}.toml")
-    study_case = deviation_study.cases(scenario.load(EXAMPLES / "fullscale_double.toml"), (cause,))[cause]
+    example = scenario_io.load(EXAMPLES / f"deviation_{cause}.toml")
+    study_case = deviation_study.cases(scenario_io.load(EXAMPLES / "fullscale_double.toml"), (cause,))[cause]
     assert example.to_dict() == study_case.to_dict()
     text = (EXAMPLES / f"deviation_{cause}.toml").read_text()
     assert tomllib.loads(text)  # plain TOML, runnable on its own
@@ -162,7 +162,7 @@ def test_each_cause_example_is_the_base_plus_its_cause(cause):
 
 def test_full_scale_length_example_starts_skewed_by_hand():
     """The 60 m example hung 10 cm lower at the left: skew atan(0.1 / 60) = -0.0955 deg."""
-    res = engine.simulate(scenario.load(EXAMPLES / "deviation_length.toml"), duration_s=0.004)
+    res = engine.simulate(scenario_io.load(EXAMPLES / "deviation_length.toml"), duration_s=0.004)
     assert res.channels["skew_deg"][0] == pytest.approx(-math.degrees(math.atan2(0.1, 60.0)), rel=0.02)
 
 
@@ -185,7 +185,7 @@ def test_full_scale_mismatch_runs_past_where_cylinder_segments_diverged():
     in one step. The capsules are smooth there: 20 s without a bad state, every contact shallower
     than the felt's thickness (30 mm). On the grid it diverged on: 6 columns and segments."""
     # (on the paper's rigid fragments, as measured: issue 26's felt has not been run at full scale)
-    sc = scenario.load(EXAMPLES / "deviation_mismatch.toml").replace(
+    sc = scenario_io.load(EXAMPLES / "deviation_mismatch.toml").replace(
         quilt={"columns": 6, "fragment_shape": "box", "compression_modulus_Pa": 0.0, "clamp_length_m": 0.0},
         machine={"shaft_segments": 6})
     assert sc.numerics.timestep_s == "auto"
@@ -203,7 +203,7 @@ def test_full_scale_crooked_quilt_on_12_columns_runs_through_its_start():
     on two contacts, fluttered from 4.5 s on and the run diverged at 5.95 s. 8 s without a bad
     state, past the tube's bow (largest near 6 s), every contact shallower than the felt (30 mm)."""
     # (on the paper's rigid fragments, as measured: issue 26's felt has not been run at full scale)
-    sc = scenario.load(EXAMPLES / "deviation_length.toml").replace(
+    sc = scenario_io.load(EXAMPLES / "deviation_length.toml").replace(
         quilt={"fragment_shape": "box", "compression_modulus_Pa": 0.0, "clamp_length_m": 0.0})
     assert sc.quilt.n_columns == 12 and sc.numerics.timestep_s == deviation_study.MAX_STEP_S["length"]
     res = engine.simulate(sc, duration_s=8.0)

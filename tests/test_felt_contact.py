@@ -70,10 +70,10 @@ def test_points_of_a_pair_are_written_together():
     """FeltContacts counts a pair's points as one run of the contact array: MuJoCo's narrow phase
     writes all points of a geom pair at once. Checked on the default roll, 1 s in (the laid quilt,
     the roll and the shaft in contact): no pair's points are split into two runs."""
-    from quiltroll import presets
+    from quiltroll import scenario_io
     from quiltroll.engine import Run
 
-    run = Run(presets.default(), duration_s=1.0)
+    run = Run(scenario_io.default(), duration_s=1.0)
     run.advance()
     st = run.st
     checked = 0

@@ -11,9 +11,7 @@ one record or none, figures, report -- runs too), and scenarios that load are bu
 on grids of at most 6 x 3 fragments.
 """
 
-import math
 import os
-import tomllib
 
 import pytest
 
@@ -22,7 +20,7 @@ import tomli_w  # noqa: E402
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from quiltroll import cli, engine, presets, scenario  # noqa: E402
+from quiltroll import cli, engine, presets, scenario_io  # noqa: E402
 from quiltroll.errors import ScenarioError  # noqa: E402
 
 DEFAULT = presets.default_dict()
@@ -69,7 +67,7 @@ def test_fuzzed_scenarios_load_or_are_refused(tmp_path_factory, overlay):
     path = tmp_path_factory.mktemp("sc") / "s.toml"
     path.write_text(_dump(overlay))
     try:
-        scenario.load(path)
+        scenario_io.load(path)
     except ScenarioError as exc:
         assert "\n" not in str(exc) and str(exc)
 
@@ -80,7 +78,7 @@ def test_fuzzed_toml_text_loads_or_is_refused(tmp_path_factory, text):
     path = tmp_path_factory.mktemp("sc") / "s.toml"
     path.write_text(text)
     try:
-        scenario.load(path)
+        scenario_io.load(path)
     except ScenarioError as exc:
         assert "\n" not in str(exc)
 
@@ -109,7 +107,7 @@ def test_scenarios_that_load_also_build_and_step(changes):
     """Legal but odd values: either refused, or built and stepped 20 steps to a stop reason (a run
     may diverge, and then says so)."""
     try:
-        sc = scenario.load(None, changes)
+        sc = scenario_io.load(None, changes)
     except ScenarioError:
         return
     run = engine.Run(sc, duration_s=20 * min(0.002, 1.0))

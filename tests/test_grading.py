@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from quiltroll import grading, presets
+from quiltroll import grading, scenario_io
 from quiltroll.model import build
 
 R_SHAFT, T, L = 0.033, 0.015, 3.0  # the default: 66 mm shaft, 1.5 cm quilt, 3 m long
@@ -64,7 +64,7 @@ def test_auto_count_is_the_fewest_rows_within_the_angle(kind):
 
 
 def test_built_grid_has_the_graded_fragments_and_the_quilt_mass():
-    sc = presets.default().replace(quilt={"rows": 40, "row_grading": "roll", "grid": "reduced"})
+    sc = scenario_io.default().replace(quilt={"rows": 40, "row_grading": "roll", "grid": "reduced"})
     b = build(sc)
     m = b.model
     # each fragment's body starts where the one above ends; the last is tied to the shaft at its end

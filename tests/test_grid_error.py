@@ -5,12 +5,12 @@ import json
 
 import pytest
 
-from quiltroll import cli, engine, grid_error, presets
+from quiltroll import cli, engine, grid_error, scenario_io
 
 
 def _case4(rows):
     """Table 2 case 4 (2 m quilt on the roof), reduced, graded rows."""
-    return presets.default().replace(quilt={"length_m": 2.0, "grid": "reduced", "row_grading": "roll", "rows": rows},
+    return scenario_io.default().replace(quilt={"length_m": 2.0, "grid": "reduced", "row_grading": "roll", "rows": rows},
                                      greenhouse={"apron_m": 0.0})
 
 

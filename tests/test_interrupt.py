@@ -73,11 +73,11 @@ def test_stopped_dask_sweep_keeps_finished_cases_and_stops_the_rest():
     """On a local Dask cluster of one worker: a stop request after the first case finishes stops
     the running one at its next record ("interrupted", kept) and starts none of the rest."""
     distributed = pytest.importorskip("distributed")
-    from quiltroll import presets, studies
+    from quiltroll import scenario_io, studies
 
     # c0 is short (1 s simulated); the others wind a 2.8-3.0 m quilt (about 90 s simulated, 15-20 s
     # wall each): the stop, 1 s after c0 is done, finds c1 running whatever the machine's speed
-    scs = {f"c{i}": presets.default().replace(quilt={"columns": 1, "length_m": 3.1 - 0.1 * i},
+    scs = {f"c{i}": scenario_io.default().replace(quilt={"columns": 1, "length_m": 3.1 - 0.1 * i},
                                               greenhouse={"apron_m": 1.0},
                                               numerics={"duration_s": 1.0 if i == 0 else 300.0})
            for i in range(4)}

@@ -6,10 +6,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from quiltroll import engine, machine, presets, theory
+from quiltroll import engine, machine, scenario_io, theory
 from quiltroll.machine import frame_masses_kg
 from quiltroll.model import build
-from quiltroll.model.build import column_scales, shaft_joint_stiffness
+from quiltroll.model.build import column_scales
 
 
 def test_tube_section_and_stress_textbook():
@@ -126,7 +126,7 @@ def _double(**kw):
     # the felt default (issue 26) the double layout's mean torque came 6.8 % above the single
     # drive's (less the towing) and a 2 % mismatch tilted the ends by 0.019 deg, not yet explained
     # (issue 26's notes)
-    base = presets.default().replace(quilt={"length_m": 2.0, "columns": 4, "rows": 35, "row_grading": "uniform",
+    base = scenario_io.default().replace(quilt={"length_m": 2.0, "columns": 4, "rows": 35, "row_grading": "uniform",
                                             "fragment_shape": "box", "compression_modulus_Pa": 0.0,
                                             "clamp_length_m": 0.0},
                                      greenhouse={"apron_m": 0.0}, numerics={"max_penetration_m": 0.01})
@@ -262,7 +262,7 @@ def test_double_layout_model_is_in_the_tree_with_both_drives():
 
 def test_release_reverses_and_unwinds_holding_the_roll():
     # a short quilt: wind it (all but the stop margin), then the drive reverses and lets it down
-    sc = presets.default().replace(quilt={"length_m": 0.8, "columns": 1, "rows": 40}, greenhouse={"apron_m": 0.0},
+    sc = scenario_io.default().replace(quilt={"length_m": 0.8, "columns": 1, "rows": 40}, greenhouse={"apron_m": 0.0},
                                    drive={"direction": "release"}, numerics={"stop_margin_m": 0.3})
     res = engine.simulate(sc)
     s, ch = res.summary, res.channels
@@ -303,7 +303,7 @@ def test_shaft_has_a_tube_inertia(layout):
     """The model's shaft inertia equals MuJoCo's own for a solid cylinder of the outer diameter
     minus one of the inner diameter at the same density (a second method: MuJoCo integrates the
     geoms). Before issue 12 the shaft was a solid bar of the tube's mass."""
-    sc = presets.default().replace(machine={"layout": layout}, quilt={"rows": 6, "columns": 2})
+    sc = scenario_io.default().replace(machine={"layout": layout}, quilt={"rows": 6, "columns": 2})
     m = build(sc).model
     sh, length = sc.shaft, sc.greenhouse.length_m
     names = [m.body(i).name for i in range(m.nbody) if m.body(i).name.startswith("shaft")]
@@ -374,7 +374,7 @@ def test_double_layout_with_an_apron_keeps_the_frames_on_their_rails(length_m, r
     chord sags 0.12^2 / (8 x 2.92) = 0.62 mm on the curved rail, plus the soft wheel contacts: a
     wheel off its rail is off by 25 mm or more); the frame's own origin within 2 mm of the rail's
     centre line; no divergence."""
-    sc = presets.default().replace(machine={"layout": "double"}, greenhouse={"apron_m": 0.5},
+    sc = scenario_io.default().replace(machine={"layout": "double"}, greenhouse={"apron_m": 0.5},
                                    quilt={"rows": rows, "columns": 3, "length_m": length_m})
     fr = sc.frame
     reach = 0.5 * fr.rail_thickness_m + fr.wheel_radius_m

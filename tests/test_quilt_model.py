@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from quiltroll import presets, scenario
+from quiltroll import scenario_io
 from quiltroll.engine import Run
 from quiltroll.errors import ScenarioError
 from quiltroll.model import build
@@ -28,7 +28,7 @@ def test_round_fragments_start_clear_of_each_other_at_any_length(rows):
     fragments two and three apart would overlap where they lie, and the laid chain must still end
     where a 3 m quilt on the 3.0 m roof and apron ends. No contact at rest (every part 1 mm apart);
     the rows' lengths add up to the quilt's."""
-    sc = presets.default().replace(quilt={"rows": rows})
+    sc = scenario_io.default().replace(quilt={"rows": rows})
     b, d = _contacts_at_rest(sc)
     assert d.ncon == 0
     assert float(sc.row_lengths_m.min()) < (0.4 * sc.quilt.thickness_m if rows == 280 else 1.0)
@@ -45,7 +45,7 @@ def test_box_fragments_keep_their_floor():
     """Box fragments cannot be shorter than the quilt is thick: 280 rows of a 3 m, 1.5 cm quilt
     are refused with the largest count (200) named."""
     with pytest.raises(ScenarioError, match=r"quilt.rows: must give at most 200 rows"):
-        presets.default().replace(quilt={"rows": 280, "fragment_shape": "box"})
+        scenario_io.default().replace(quilt={"rows": 280, "fragment_shape": "box"})
 
 
 def test_the_clamp_wraps_the_quilt_end_on_the_pipe():
@@ -53,7 +53,7 @@ def test_the_clamp_wraps_the_quilt_end_on_the_pipe():
     (2.1 cm each near the shaft: two) lie on the pipe, their joints on the circle of radius
     r0 + 1 mm + h/2 about the axis, each row a chord of it; each is welded to the shaft (no
     violation at rest); the rolled length starts at the clamped length."""
-    sc = presets.default().replace(quilt={"clamp_length_m": 0.05})
+    sc = scenario_io.default().replace(quilt={"clamp_length_m": 0.05})
     lengths = sc.row_lengths_m
     assert lengths[-1] + lengths[-2] <= 0.05 < lengths[-1] + lengths[-2] + lengths[-3]
     b, d = _contacts_at_rest(sc)
@@ -79,7 +79,7 @@ def test_the_clamp_wraps_the_quilt_end_on_the_pipe():
 
 def test_without_a_clamp_the_tie_is_the_papers_ball():
     """clamp_length_m = 0: the last row's end on a ball (connect) only, no weld, and no core."""
-    sc = presets.default().replace(quilt={"clamp_length_m": 0.0}, numerics={"core_turns": 1.0})
+    sc = scenario_io.default().replace(quilt={"clamp_length_m": 0.0}, numerics={"core_turns": 1.0})
     b = build(sc)
     names = [b.model.equality(i).name for i in range(b.model.neq)]
     assert names == ["tie_c00"]
@@ -90,7 +90,7 @@ def test_the_core_holds_its_rows_on_the_shaft():
     """With core_turns = 0.5, the rows that joined the core turn with the shaft: over the 10 s after
     30 s, each core row's angle relative to the shaft stays within 1 deg (its lock's give; in the
     all-awake model rows one turn under creep by up to 4 deg in 10 s, docs/numerics.md)."""
-    sc = presets.default().replace(numerics={"core_turns": 0.5})
+    sc = scenario_io.default().replace(numerics={"core_turns": 0.5})
     run = Run(sc, duration_s=30.0)
     run.advance()
     st = run.st
@@ -120,7 +120,7 @@ def test_the_core_holds_its_rows_on_the_shaft():
 def test_the_core_leaves_in_a_release():
     """A short quilt wound and released with a core: rows join while winding and all leave again
     as it unwinds (a row stays in the core only while it is covered)."""
-    sc = presets.default().replace(quilt={"length_m": 0.6, "rows": 24}, greenhouse={"apron_m": 0.0},
+    sc = scenario_io.default().replace(quilt={"length_m": 0.6, "rows": 24}, greenhouse={"apron_m": 0.0},
                                    drive={"direction": "release"}, numerics={"core_turns": 0.5, "record_interval_s": 0.1})
     run = Run(sc)
     run.advance()
@@ -157,7 +157,7 @@ def test_the_planar_quilt_touches_once_a_pair(monkeypatch):
     for most pairs. 5 s of the default on 35 graded rows, the laid quilt on the roof and apron."""
     from quiltroll.model.quilt import planar_quilt
 
-    sc = presets.default().replace(quilt={"rows": 35})
+    sc = scenario_io.default().replace(quilt={"rows": 35})
     assert planar_quilt(sc)
     assert _points_per_pair(sc, 5.0) == 1.0
     _built_in_3d(monkeypatch)
@@ -171,7 +171,7 @@ def test_the_planar_quilt_rolls_up_as_the_3d_capsules(monkeypatch):
     default on 35 graded rows give the same 1 s peak, mean and time to wind within 1 %, a quarter
     of the 4 % the grid's last halving is claimed to (README). Measured: -0.5 % and -0.5 %, 116.93
     against 116.97 s; on 70 rows -0.4 % and -0.6 %."""
-    sc = presets.default().replace(quilt={"rows": 35})
+    sc = scenario_io.default().replace(quilt={"rows": 35})
     planar = engine_summary(sc)
     _built_in_3d(monkeypatch)
     in_3d = engine_summary(sc)

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from quiltroll import engine, presets, render
+from quiltroll import engine, render, scenario_io
 
 
 @pytest.fixture(scope="module")
 def tiny():
-    sc = presets.default().replace(quilt={"columns": 2, "grid": "full", "rows": 35, "row_grading": "uniform", "length_m": 2.0},
+    sc = scenario_io.default().replace(quilt={"columns": 2, "grid": "full", "rows": 35, "row_grading": "uniform", "length_m": 2.0},
                                    greenhouse={"apron_m": 0.0})
     res = engine.simulate(sc, duration_s=3.0, keep_states=0.5)
     return sc, res, render.Replay.from_result(sc, res)

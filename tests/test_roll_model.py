@@ -11,14 +11,14 @@ import numpy as np
 import pytest
 from scipy import integrate, optimize
 
-from quiltroll import felt_law, roll_model as rm, scenario, theory
+from quiltroll import felt_law, roll_model as rm, scenario_io, theory
 from quiltroll.geometry import RoofProfile, build_profile
 
 G = 9.81
 
 
 def _default(**quilt):
-    return scenario.load(None).replace(quilt=quilt) if quilt else scenario.load(None)
+    return scenario_io.load(None).replace(quilt=quilt) if quilt else scenario_io.load(None)
 
 
 def _inputs(sc, **over):

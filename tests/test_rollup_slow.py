@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from quiltroll import engine, presets
+from quiltroll import engine, scenario_io
 
 pytestmark = pytest.mark.slow
 
@@ -16,7 +16,7 @@ convergence is the README's ("The quilt model")."""
 def test_default_3d_rollup_is_stable_and_matches_reduced_model():
     # the paper's setup, 35 x 10 fragments, to the end of the roll-up (the default's grid until
     # issue 24: examples/paper_grid.toml)
-    sc = presets.default().replace(quilt={"rows": 35, "row_grading": "uniform", "grid": "full", **RIGID},
+    sc = scenario_io.default().replace(quilt={"rows": 35, "row_grading": "uniform", "grid": "full", **RIGID},
                                    numerics={"max_penetration_m": 0.01})
     full = engine.simulate(sc)
     s = full.summary
@@ -50,7 +50,7 @@ def test_full_rollup_converges_towards_theory():
     # and the ripple grows instead (2.29 -> 2.98 N m): the theory does not describe that.
     ratios, ripple = {}, {}
     for rows in (35, 70, 130):
-        sc = presets.default().replace(quilt={"length_m": 2.0, "columns": 1, "rows": rows, "row_grading": "uniform",
+        sc = scenario_io.default().replace(quilt={"length_m": 2.0, "columns": 1, "rows": rows, "row_grading": "uniform",
                                               "bending_stiffness_Nm": 0.0, **RIGID},
                                        greenhouse={"apron_m": 0.0}, numerics={"max_penetration_m": 0.01})
         res = engine.simulate(sc)
@@ -71,9 +71,9 @@ def test_graded_and_uniform_rows_wind_the_same_curve():
     # within 2 % (measured 0.2 %), 1 s peaks within 5 % (measured 2.1 %)
     from pathlib import Path
 
-    from quiltroll import scenario, studies
+    from quiltroll import scenario_io, studies
 
-    base = scenario.load(Path(__file__).parent.parent / "examples" / "thin_shaft_points.toml").replace(
+    base = scenario_io.load(Path(__file__).parent.parent / "examples" / "thin_shaft_points.toml").replace(
         quilt=RIGID, numerics={"max_penetration_m": 0.01})
     runs = {g: engine.simulate(base.replace(quilt={"rows": 130, "row_grading": g, "columns": 1}))
             for g in ("uniform", "roll")}
@@ -95,9 +95,9 @@ def test_full_scale_template_grid_is_converged():
     than the 3 cm thickness). The mean torque agrees within issue 7's converged tolerance, 4 %
     (measured 0.8 %), and the 1 s peak within 5 % (measured 3.4 %): the sizing's figures are
     grid-independent to that accuracy (docs/assumptions.md, "Full-scale templates")."""
-    from quiltroll import scenario, studies
+    from quiltroll import scenario_io, studies
 
-    sc = scenario.load("liaoshen_60x8").replace(quilt=RIGID)
+    sc = scenario_io.load("liaoshen_60x8").replace(quilt=RIGID)
     assert sc.quilt.rows == 166 and sc.quilt.row_grading == "roll"
     res = studies.run_many({"template": sc, "finer": sc.replace(quilt={"rows": 250})}, jobs=2)
     figures = {}

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from quiltroll import cli, presets, scenario
+from quiltroll import cli, presets, scenario, scenario_io
 from quiltroll.errors import ScenarioError
 
 
@@ -19,13 +19,13 @@ def test_default_is_the_paper_setup(default_scenario):
     assert (sc.quilt.thickness_m, sc.quilt.length_m) == (0.015, 3.0)
     # the paper's 350 fragments, 35 uniform rows x 10 columns, as the named example (issue 24: the
     # default runs 70 rows graded to the roll on the reduced model, uniform across the width)
-    grid = scenario.load(Path(__file__).parent.parent / "examples" / "paper_grid.toml")
+    grid = scenario_io.load(Path(__file__).parent.parent / "examples" / "paper_grid.toml")
     assert grid.n_rows * grid.quilt.n_columns == 350 and grid.quilt.row_grading == "uniform"
     assert (sc.n_rows, sc.quilt.row_grading, sc.quilt.built_grid, sc.quilt.n_columns) == (70, "roll", "reduced", 1)
     assert sc.quilt.poisson_ratio == 0.35
     # the paper's E = 1.32 GPa (solid polypropylene) stays available as a named example, with
     # Eq. 2's isotropic bending D = E h^3 / 12
-    paper = scenario.load(Path(__file__).parent.parent / "examples" / "paper_material.toml")
+    paper = scenario_io.load(Path(__file__).parent.parent / "examples" / "paper_material.toml")
     assert paper.quilt.youngs_modulus_Pa == 1.32e9
     assert paper.quilt.bending_rigidity_Nm == pytest.approx(1.32e9 * 0.015**3 / 12)
     # 2.8 r/min = 16.8 deg/s (Section 4.3)
@@ -35,17 +35,17 @@ def test_default_is_the_paper_setup(default_scenario):
 def test_overlay_changes_only_named_keys(tmp_path):
     f = tmp_path / "s.toml"
     f.write_text("[quilt]\nthickness_m = 0.02\n[numerics]\ntimestep_s = 0.001\n")
-    sc = scenario.load(f)
+    sc = scenario_io.load(f)
     assert sc.quilt.thickness_m == 0.02
     assert sc.numerics.timestep_s == 0.001
-    base = presets.default()
+    base = scenario_io.default()
     assert sc.quilt.length_m == base.quilt.length_m and sc.shaft == base.shaft
 
 
 def test_resolved_scenario_roundtrips(tmp_path, default_scenario):
     f = tmp_path / "resolved.toml"
     f.write_text(default_scenario.dumps())
-    assert scenario.load(f) == scenario.from_dict(default_scenario.to_dict(), base_dir=tmp_path)
+    assert scenario_io.load(f) == scenario.from_dict(default_scenario.to_dict(), base_dir=tmp_path)
 
 
 @pytest.mark.parametrize("overlay, field, text", [
@@ -64,7 +64,7 @@ def test_resolved_scenario_roundtrips(tmp_path, default_scenario):
 ])
 def test_bad_values_name_field_and_range(overlay, field, text):
     with pytest.raises(ScenarioError) as exc:
-        scenario.load(overrides=overlay)
+        scenario_io.load(overrides=overlay)
     assert exc.value.field == field
     assert text in str(exc.value)
 
@@ -120,7 +120,7 @@ def test_cli_theory_writes_outputs(tmp_path, capsys):
 def test_reduced_grid_needs_a_symmetric_case():
     from quiltroll.errors import ScenarioError
 
-    sc = presets.default().replace(quilt={"grid": "reduced"})
+    sc = scenario_io.default().replace(quilt={"grid": "reduced"})
     assert sc.quilt.n_columns == 1 and sc.quilt.column_width_m == sc.quilt.width_m
     with pytest.raises(ScenarioError, match="quilt.thickness_gradient"):
         sc.replace(quilt={"thickness_gradient": 0.2})
@@ -138,7 +138,7 @@ def test_every_example_holds_its_file_and_roundtrips(tmp_path):
     files = sorted((Path(__file__).resolve().parents[1] / "examples").rglob("*.toml"))
     assert len(files) >= 8
     for n, f in enumerate(files):
-        sc = scenario.load(f)
+        sc = scenario_io.load(f)
         for sec, values in tomllib.loads(f.read_text()).items():
             for key, value in values.items():
                 got = getattr(getattr(sc, sec), key)
@@ -148,7 +148,7 @@ def test_every_example_holds_its_file_and_roundtrips(tmp_path):
                     assert got == value, (f, sec, key)
         out = tmp_path / f"{n}_{f.name}"
         out.write_text(sc.dumps())
-        back = scenario.load(out)
+        back = scenario_io.load(out)
         assert back.dumps() == sc.dumps(), f
         a, b = sc.to_dict(), back.to_dict()
         for d, base in ((a, sc.base_dir), (b, back.base_dir)):
@@ -177,7 +177,7 @@ def test_plausibility_bounds_refuse_absurd_but_legal_values(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert err == "quiltroll: error: quilt.thickness_m: must be in [0.005, 0.5]; got 1e-06"
     with pytest.raises(ScenarioError, match=r"quilt.rows: rows x columns must be at most 4000 fragments; got 200 x 30"):
-        presets.default().replace(quilt={"rows": 200, "columns": 30, "grid": "full"})
+        scenario_io.default().replace(quilt={"rows": 200, "columns": 30, "grid": "full"})
 
 
 def test_report_rounds_to_the_digits_a_value_carries():
@@ -203,10 +203,10 @@ def test_report_rounds_to_the_digits_a_value_carries():
 def test_full_scale_templates_fit_their_roofs(name):
     """Each template loads by name; its quilt covers the front roof's arc plus a little ground,
     and its shaft's mass is the steel tube's: 7850 kg/m^3 x pi/4 (D^2 - d^2) x L."""
-    from quiltroll import geometry, presets
+    from quiltroll import geometry, scenario_io
 
     assert name in presets.templates()
-    sc = scenario.load(name)
+    sc = scenario_io.load(name)
     prof = geometry.build_profile(sc.greenhouse)
     assert prof.roof_length_m < sc.quilt.length_m <= prof.total_length_m
     assert sc.quilt.length_m - prof.roof_length_m < 0.5
@@ -226,7 +226,7 @@ def test_auto_grid_is_reduced_only_where_the_run_is_uniform_across_the_width(tmp
     """grid = "auto" (the default) builds one column of full width for a single-layout run of a
     uniform quilt, and the full grid of ``columns`` for anything left-right; it stays "auto" in the
     resolved scenario, so a change made later re-resolves it."""
-    sc = presets.default()
+    sc = scenario_io.default()
     assert sc.quilt.grid == "auto" and sc.quilt.built_grid == "reduced" and sc.quilt.column_width_m == 3.0
     for change in ({"quilt": {"thickness_gradient": 0.1}}, {"quilt": {"density_gradient": -0.2}},
                    {"quilt": {"patch_load_kg_m2": 2.0, "patch_from_m": 0.0, "patch_to_m": 1.0}},
@@ -235,7 +235,7 @@ def test_auto_grid_is_reduced_only_where_the_run_is_uniform_across_the_width(tmp
         assert (other.quilt.built_grid, other.quilt.n_columns) == ("full", 10), change
     assert 'grid = "auto"' in sc.dumps()
     (tmp_path / "s.toml").write_text(sc.dumps())
-    again = scenario.load(tmp_path / "s.toml")
+    again = scenario_io.load(tmp_path / "s.toml")
     assert again.quilt.built_grid == "reduced"
     # an explicit choice is kept
     assert sc.replace(quilt={"grid": "full"}).quilt.n_columns == 10

@@ -7,14 +7,14 @@ the roll starts on the steep lower roof, so a short run exercises the loaded par
 import numpy as np
 import pytest
 
-from quiltroll import cli, engine, presets
+from quiltroll import cli, engine, scenario_io
 from quiltroll.drive import RAMP_S
 
 
 def _roof_only(**quilt):
     # the paper's 35 uniform rows on the full grid, as these tests were written for (before issue 24
     # the default); columns = 1 is the reduced model
-    return presets.default().replace(quilt={"length_m": 2.0, "rows": 35, "row_grading": "uniform", "grid": "full",
+    return scenario_io.default().replace(quilt={"length_m": 2.0, "rows": 35, "row_grading": "uniform", "grid": "full",
                                             **quilt}, greenhouse={"apron_m": 0.0})
 
 
@@ -79,7 +79,7 @@ def test_sleep_distance_auto():
     quiltroll.sleeping.sleep_ahead_m); a distance given is used as it is."""
     from quiltroll.sleeping import sleep_ahead_m
 
-    sc = presets.default().replace(quilt={"rows": 35, "row_grading": "uniform"})
+    sc = scenario_io.default().replace(quilt={"rows": 35, "row_grading": "uniform"})
     assert sleep_ahead_m(sc) == pytest.approx(0.4197264, abs=1e-7)
     other = sc.replace(quilt={"length_m": 2.0, "thickness_m": 0.02, "rows": 40})
     assert sleep_ahead_m(other) == pytest.approx(0.3351289, abs=1e-7)
@@ -201,7 +201,7 @@ def test_short_quilt_on_gentle_slope_does_not_sink_into_roof():
     # regression: with a cylinder roof and MuJoCo's native CCD the lowest fragment sank 11 mm into
     # the roof within 0.1 s for a 1.0 m quilt (roll on a 31 deg slope); the convex hull roof holds
     # (MuJoCo's rigid contacts, the paper's boxes: on the felt the depth is its compression)
-    sc = presets.default().replace(quilt={"length_m": 1.0, "columns": 1, "rows": 35, "row_grading": "uniform", **RIGID},
+    sc = scenario_io.default().replace(quilt={"length_m": 1.0, "columns": 1, "rows": 35, "row_grading": "uniform", **RIGID},
                                    greenhouse={"apron_m": 0.0})
     res = engine.simulate(sc, duration_s=3.0)
     assert res.summary["stable"]

@@ -129,9 +129,9 @@ def test_edge_lag_is_the_twist_on_the_roll_radius_by_hand():
     the far end twists T L / (2 G J) = 4470 x 60 / 1.865e5 = 1.438 rad (82.4 deg), so the quilt
     there winds 1.438 rad less and its edge trails by 0.10 m x 1.438 = 144 mm; from the middle or
     both ends a quarter, 36 mm. A condition that never ran past its start-up has no lag."""
-    from quiltroll import scenario, sizing_study
+    from quiltroll import scenario_io, sizing_study
 
-    sc = scenario.load("liaoshen_60x8")
+    sc = scenario_io.load("liaoshen_60x8")
     cond = sizing_study.with_grid_error({"condition": "snow", "peak_1s_Nm": 4470.0, "peak_radius_m": 0.10,
                                          "holding_Nm": None, "static_holding_Nm": 2650.0}, None, 166, None)
     lag = {r["layout"]: r["edge_lag_mm"] for r in sizing_study.layout_rows(sc, cond, 1.5)}
@@ -147,9 +147,9 @@ def test_answer_names_a_standard_tube_when_the_shaft_is_too_weak():
     two ends need 2 x 2.2 kW. From the middle each half carries 2235 N m, needing J / r >= 2235 /
     67.84 MPa = 3.29e-5 m^3: DN80 88.9 x 4.0 (4.34e-5; the given tube has 3.1e-5). One end would
     need J / r >= 6.59e-5: DN100, heavier. So: one 4 kW motor in the middle, DN80."""
-    from quiltroll import scenario, sizing_study
+    from quiltroll import scenario_io, sizing_study
 
-    sc = scenario.load("liaoshen_60x8")
+    sc = scenario_io.load("liaoshen_60x8")
     cond = {"condition": "snow", "areal_density_kg_m2": 7.4, "peak_Nm": 4600.0, "peak_1s_Nm": 4470.0,
             "peak_power_W": 1310.0, "theory_peak_Nm": 3016.0, "k_fitted": 0.12, "holding_Nm": 3340.0,
             "static_holding_Nm": 2650.0, "released": True, "stop": "released"}
@@ -192,9 +192,9 @@ def test_sizing_designs_on_the_1s_peak_plus_its_grid_error():
     0.5 x 4000 / 0.29322 = 6821 N m, so 5.5 kW; two ends each 3705 N m, under the 2.2 kW motor's
     3751 N m: 2 x 2.2 = 4.4 kW installed, the least. Each half of the shaft then carries 2470 N m,
     needing J / r >= 2470 / 67.84 MPa = 3.64e-5 m^3: DN80 88.9 x 4.0 (4.34e-5) still."""
-    from quiltroll import scenario, sizing_study
+    from quiltroll import scenario_io, sizing_study
 
-    sc = scenario.load("liaoshen_60x8")
+    sc = scenario_io.load("liaoshen_60x8")
     cond = {"condition": "snow", "areal_density_kg_m2": 7.4, "peak_Nm": 4600.0, "peak_1s_Nm": 4470.0,
             "peak_power_W": 1310.0, "theory_peak_Nm": 3016.0, "k_fitted": 0.12, "holding_Nm": 3340.0,
             "static_holding_Nm": 2650.0, "released": True, "stop": "released"}

@@ -12,20 +12,20 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from quiltroll import engine, presets, scenario
+from quiltroll import engine, scenario_io
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 
 
 def test_the_preset_caps_newton_well_above_what_a_step_needs():
     # the hardest steps measured needed 27 (the double layout's landing) and 30 (the icy release)
-    assert presets.default().numerics.solver_iterations >= 100
+    assert scenario_io.default().numerics.solver_iterations >= 100
 
 
 def test_fullscale_double_on_a_slippery_roof_lands_without_diverging():
     """examples/fullscale_double.toml with the roof's friction at 0.25, 0.1 s: diverged at 0.04 s
     ('bad acceleration') at 20 iterations; runs to its duration at 100."""
-    sc = scenario.load(EXAMPLES / "fullscale_double.toml").replace(contact={"friction_roof": 0.25})
+    sc = scenario_io.load(EXAMPLES / "fullscale_double.toml").replace(contact={"friction_roof": 0.25})
     res = engine.simulate(sc, duration_s=0.1)
     assert res.summary["stable"] and res.summary["stop_reason"] == "duration", res.summary["stop_reason"]
     assert res.summary["sim_s"] >= 0.1 - 1e-9

@@ -6,7 +6,7 @@ import threading
 import numpy as np
 import pytest
 
-from quiltroll import presets, studies
+from quiltroll import scenario_io, studies
 from quiltroll.drive import RAMP_S
 from quiltroll.pool import CasePool
 from quiltroll.presets.table2 import STUDIES, TABLE2
@@ -15,7 +15,7 @@ from quiltroll.presets.table2 import STUDIES, TABLE2
 def test_table2_presets_equal_the_paper():
     # Table 2: thickness/cm, length/cm
     expected = [(1.5, 300), (2.0, 300), (1.5, 300), (1.5, 200)]
-    base = presets.default()
+    base = scenario_io.default()
     got = []
     for overlay in TABLE2.values():
         q = base.replace(**overlay).quilt
@@ -26,7 +26,7 @@ def test_table2_presets_equal_the_paper():
 
 
 def _tiny(**quilt):
-    return presets.default().replace(quilt={"columns": 1, **quilt})
+    return scenario_io.default().replace(quilt={"columns": 1, **quilt})
 
 
 def test_runner_serial_equals_parallel_equals_dask():
@@ -207,7 +207,7 @@ def test_convergence_compares_cases_by_the_step_asked_for_not_the_step_used(tmp_
     """With bushings (columns > 1) the automatic step differs per row count in its last digits; the
     cases asked for the same step ("auto") are still one series: the finer case's change is the
     ratio of the two runs' own summaries, not NaN, and the report quotes the last refinement."""
-    base = presets.default().replace(quilt={"columns": 8, "grid": "full", "row_grading": "uniform"})
+    base = scenario_io.default().replace(quilt={"columns": 8, "grid": "full", "row_grading": "uniform"})
     st = studies.convergence(tmp_path, base, rows=(10, 15), timesteps=("auto",), gradings=("uniform",),
                              jobs=1, duration_s=1.0)
     s_c = st.results["uniform_rows010_dtauto"].summary

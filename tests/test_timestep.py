@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from quiltroll import engine, presets
+from quiltroll import engine, scenario_io
 from quiltroll.bushing import BushingSet
 from quiltroll.model import build
 from quiltroll.model.options import round_down
@@ -18,7 +18,7 @@ def _digits_at_most(x: float, n: int) -> bool:
 
 def _bushed():
     """A small full grid whose step the bushings together set (0.871 ms unrounded)."""
-    return presets.default().replace(quilt={"grid": "full", "rows": 12, "columns": 10, "row_grading": "uniform",
+    return scenario_io.default().replace(quilt={"grid": "full", "rows": 12, "columns": 10, "row_grading": "uniform",
                                             "length_m": 1.0})
 
 
@@ -46,7 +46,7 @@ def test_limits_that_differ_in_their_last_bits_give_the_same_step(monkeypatch):
 
 
 def test_a_step_the_user_sets_is_not_rounded():
-    sc = presets.default().replace(quilt={"rows": 12, "columns": 1, "length_m": 0.6},
+    sc = scenario_io.default().replace(quilt={"rows": 12, "columns": 1, "length_m": 0.6},
                                    numerics={"timestep_s": 1.23456e-3})
     assert build(sc).dt_s == 1.23456e-3
 

@@ -10,7 +10,7 @@ import zipfile
 
 import pytest
 
-from quiltroll import scenario
+from quiltroll import scenario, scenario_io
 from quiltroll.errors import ScenarioError
 from quiltroll.web import fields, jobs, runs, safety
 
@@ -100,7 +100,7 @@ def test_error_message_is_one_line():
 
 def test_every_scenario_field_once_in_toml_order():
     names = [s.name for s in fields.specs()]
-    d = scenario.load().to_dict()
+    d = scenario_io.load().to_dict()
     assert names == [f"{sec}.{k}" for sec, vals in d.items() for k in vals]
 
 
@@ -115,7 +115,7 @@ def test_field_message_is_the_cli_message(tmp_path):
         f = tmp_path / "s.toml"
         f.write_text(f"[{sec}]\n{key} = {toml_value}\n")
         with pytest.raises(ScenarioError) as info:
-            scenario.load(f)
+            scenario_io.load(f)
         spec = next(s for s in fields.specs() if s.name == f"{sec}.{key}")
         assert fields.check(spec, value) == str(info.value)
 
@@ -190,7 +190,7 @@ def queue(tmp_path):
     sc.write_text(QUICK)
     q = jobs.JobQueue(tmp_path / "runs", workers=1)
     try:
-        yield q, scenario.load(sc).dumps()
+        yield q, scenario_io.load(sc).dumps()
     finally:
         q.shutdown()
 

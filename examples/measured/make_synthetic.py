@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from quiltroll import engine, scenario
+from quiltroll import engine, scenario_io
 
 K_NM_A, I0_A = 20.0, 0.25
 TESTS = {  # test id: (clock delay [s], friction offset [N m], share of the left motor)
@@ -27,7 +27,7 @@ NOISE_NM, RATE_HZ = 0.3, 10.0
 
 def main() -> None:
     here = Path(__file__).parent
-    sc = scenario.load(here / "scenario.toml")
+    sc = scenario_io.load(here / "scenario.toml")
     res = engine.simulate(sc)
     t_sim, tq_sim = res.channels["t_s"], res.channels["torque_Nm"]
     rng = np.random.default_rng(20261213)

@@ -226,7 +226,7 @@ def _float_list(text: str) -> tuple[float, ...]:
 def _cmd_render(args) -> int:
     import numpy as np
 
-    from quiltroll import engine, plots, render, scenario
+    from quiltroll import engine, plots, render, scenario_io
 
     src = Path(args.source)
     if src.is_dir():
@@ -235,7 +235,7 @@ def _cmd_render(args) -> int:
     else:
         from quiltroll.interrupt import StopRequest
 
-        sc = scenario.load(src)
+        sc = scenario_io.load(src)
         with StopRequest() as stop:  # a stopped run is rendered as far as it got, then exits 130 / 143
             res = engine.simulate(sc, duration_s=args.duration, keep_states=STATE_INTERVAL_S, should_stop=stop)
         out = Path(args.out or "runs/render")
@@ -267,7 +267,7 @@ def _calibration(text: str) -> tuple[float, float, float]:
 def _cmd_validate(args) -> int:
     import pandas as pd
 
-    from quiltroll import engine, scenario, validation
+    from quiltroll import engine, scenario_io, validation
 
     measured = validation.read_measured(args.measured)
     if args.calibrate:
@@ -282,11 +282,11 @@ def _cmd_validate(args) -> int:
             if not (run_dir / f).exists():
                 raise ScenarioError("--run", f"{run_dir} has no {f} (give the --out directory of 'quiltroll run')")
         sim = pd.read_csv(run_dir / "timeseries.csv")
-        sc = scenario.load(run_dir / "scenario.toml")
+        sc = scenario_io.load(run_dir / "scenario.toml")
     else:
         from quiltroll.interrupt import StopRequest
 
-        sc = scenario.load(args.scenario)
+        sc = scenario_io.load(args.scenario)
         with StopRequest() as stop:
             res = engine.simulate(sc, should_stop=stop)
         if stop.requested is not None:  # keep the partial run, compare nothing
@@ -307,9 +307,9 @@ def _cmd_validate(args) -> int:
 def _calibrate_quilt(args, measured, constants) -> int:
     import numpy as np
 
-    from quiltroll import roll_fit, scenario, validation
+    from quiltroll import roll_fit, scenario_io, validation
 
-    sc = scenario.load(Path(args.run) / "scenario.toml" if args.run else args.scenario)
+    sc = scenario_io.load(Path(args.run) / "scenario.toml" if args.run else args.scenario)
     tests = list(validation.to_torque(measured, constants).values())
     t = tests[0]["t_s"].to_numpy()
     # the tests on the first one's clock (they start together), averaged
@@ -336,10 +336,10 @@ def _cmd_theory(args) -> int:
 
     import pandas as pd
 
-    from quiltroll import plots, roll_model, scenario, theory
+    from quiltroll import plots, roll_model, scenario_io, theory
     from quiltroll.geometry import build_profile
 
-    sc = scenario.load(args.scenario)
+    sc = scenario_io.load(args.scenario)
     curve = theory.theory_curve(sc)
     model = roll_model.roll_up(roll_model.RollInputs.from_scenario(sc), build_profile(sc.greenhouse, sc.base_dir),
                                release=sc.drive.direction == "release")
@@ -379,7 +379,7 @@ def _run(args, stop, on_progress=None) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-    from quiltroll import engine, grid_error, plots, report, scenario, theory
+    from quiltroll import engine, grid_error, plots, report, scenario_io, theory
     from quiltroll.run import checkpoint
 
     console = Console(stderr=True, soft_wrap=True)  # one line per message, whatever the width
@@ -394,7 +394,7 @@ def _run(args, stop, on_progress=None) -> int:
             run.set_duration(args.duration)
         console.print(f"resuming {out} at t = {run.st.d.time:.2f} s simulated, to {run.duration_s:.1f} s")
     else:
-        sc = scenario.load(args.scenario)
+        sc = scenario_io.load(args.scenario)
         out = Path(args.out or "runs/default")
         if out.exists() and not out.is_dir():
             raise ScenarioError("--out", f"must be a folder (new or existing); {out} is a file")
@@ -462,9 +462,9 @@ def _cmd_study(args) -> int:
 
 
 def _study(args, stop) -> int:
-    from quiltroll import scenario, studies
+    from quiltroll import scenario_io, studies
 
-    base = scenario.load(args.scenario)
+    base = scenario_io.load(args.scenario)
     out = Path(args.out or f"runs/study-{args.name}")
     if args.name == "table2":
         res = studies.table2(out, base.replace(quilt={"grid": args.grid}), jobs=args.jobs, duration_s=args.duration,
@@ -531,10 +531,10 @@ def _sweep_exit(stop, res, out: Path) -> int:
 
 
 def _cmd_size(args) -> int:
-    from quiltroll import conditions, scenario, sizing, sizing_study
+    from quiltroll import conditions, scenario_io, sizing, sizing_study
     from quiltroll.interrupt import StopRequest
 
-    base, conds = scenario.load_conditions(args.scenario)
+    base, conds = scenario_io.load_conditions(args.scenario)
     known = {c.name: c for c in conds} or dict(conditions.DEFAULTS)
     if args.conditions:
         pool = dict(conditions.DEFAULTS) | {c.name: c for c in conds}

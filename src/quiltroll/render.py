@@ -22,7 +22,8 @@ import pandas as pd
 from quiltroll import atomic
 from quiltroll.errors import ScenarioError
 from quiltroll.model import Built, build
-from quiltroll.scenario import Scenario, load
+from quiltroll.scenario import Scenario
+from quiltroll.scenario_io import load
 
 @dataclass
 class Replay:

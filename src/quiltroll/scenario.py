@@ -1,7 +1,7 @@
-"""Scenario: frozen dataclasses (SI units), TOML load/overlay/dump and validation.
+"""Scenario: frozen dataclasses (SI units), overlay, dump and validation.
 
-A user's TOML file overlays only the keys it names on the built-in default
-(:data:`quiltroll.presets.DEFAULT`, the paper's 1:5 setup). Unknown sections or keys, wrong types
+:mod:`quiltroll.scenario_io` reads files: a user's TOML file overlays only the keys it names on
+the built-in default (:mod:`quiltroll.presets`, the paper's 1:5 setup). Unknown sections or keys, wrong types
 and out-of-range values raise :class:`~quiltroll.errors.ScenarioError` naming the field.
 """
 
@@ -10,7 +10,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -575,53 +574,3 @@ def _check_consistency(sc: Scenario) -> None:
                                                     f"got {q.clamp_length_m}")
     if sc.numerics.stop_margin_m >= q.length_m:
         raise ScenarioError("numerics.stop_margin_m", f"must be in [0, {q.length_m}) (quilt.length_m)")
-
-
-def load(path: str | Path | None = None, overrides: dict | None = None) -> Scenario:
-    """The default scenario, overlaid with the TOML file ``path`` (if any) and ``overrides``.
-
-    The file's ``[conditions.NAME]`` tables (operating conditions, for ``quiltroll size``) are
-    checked and set aside: :func:`load_conditions` returns them."""
-    return _load(path, overrides)[0]
-
-
-def load_conditions(path: str | Path | None = None, overrides: dict | None = None):
-    """The scenario and its operating conditions: ``(Scenario, list[Condition])``, the file's
-    ``[conditions.NAME]`` tables in their order (empty if it has none)."""
-    return _load(path, overrides)
-
-
-def _load(path, overrides):
-    from quiltroll import conditions
-    from quiltroll.presets import default_dict
-
-    data = default_dict()
-    base_dir: Path = Path(".")
-    conds = []
-    if path is not None:
-        from quiltroll.presets import templates
-
-        p = Path(path)
-        if not p.exists() and str(path) in templates():
-            p = Path(templates()[str(path)])
-        try:
-            text = p.read_text()
-        except FileNotFoundError:
-            raise ScenarioError(str(p), "file not found") from None
-        except OSError as exc:
-            raise ScenarioError(str(p), f"cannot read: {exc.strerror}") from None
-        except UnicodeDecodeError:
-            raise ScenarioError(str(p), "is not a text file (UTF-8)") from None
-        try:
-            user = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise ScenarioError(str(p), f"malformed TOML: {exc}") from None
-        tables = user.pop("conditions", {})
-        if not isinstance(tables, dict):
-            raise ScenarioError("conditions", "must be tables [conditions.NAME]")
-        conds = [conditions.from_table(str(name), table) for name, table in tables.items()]
-        data = merge(data, user)
-        base_dir = p.parent
-    if overrides:
-        data = merge(data, overrides)
-    return from_dict(data, base_dir=base_dir), conds

@@ -136,11 +136,11 @@ def versions() -> dict[str, str]:
 
 def run_case(name: str, twin: str | None = None):
     """Case ``name``'s run, or its one-ulp ``twin`` (one of :data:`TWINS`)."""
-    from quiltroll import engine, scenario
+    from quiltroll import engine, scenario_io
     from quiltroll.model import build
 
     path, overrides, duration = CASES[name]
-    sc = scenario.load(EXAMPLES / path if path else None, overrides)
+    sc = scenario_io.load(EXAMPLES / path if path else None, overrides)
     built = None
     if twin:
         built = build(sc, energy=True)

@@ -15,13 +15,6 @@ def default_dict() -> dict:
     return tomllib.loads(text)
 
 
-def default():
-    """The default scenario as a validated :class:`~quiltroll.scenario.Scenario`."""
-    from quiltroll.scenario import from_dict
-
-    return from_dict(default_dict())
-
-
 def templates() -> dict[str, str]:
     """The built-in full-scale greenhouse templates: name -> the path of its TOML file."""
     folder = resources.files(__package__).joinpath("templates")

@@ -15,7 +15,7 @@ from dataclasses import dataclass, fields
 from importlib import resources
 from typing import Any
 
-from quiltroll import presets, scenario
+from quiltroll import presets, scenario, scenario_io
 from quiltroll.errors import ScenarioError
 
 UPLOADED_CSV = "profile.csv"
@@ -160,8 +160,8 @@ PAPER = "paper 1:5 (default)"
 def template_dict(name: str) -> dict:
     """The fully resolved scenario dict of template ``name`` (one of :func:`template_names`)."""
     if name == PAPER:
-        return presets.default().to_dict()
+        return scenario_io.default().to_dict()
     known = presets.templates()
     if name not in known:
         raise ScenarioError("template", f"must be one of {', '.join(template_names())}; got {name!r}")
-    return scenario.load(known[name]).to_dict()
+    return scenario_io.load(known[name]).to_dict()

@@ -153,7 +153,7 @@ def _work(job_id: str, kind: str, folder: str, duration_s: float | None, updates
 
 def _drive_study(job: Job, folder: Path, duration_s, options: dict, stop, pool: CasePool) -> dict:
     """A study's driver, in a thread of the server: its cases go into ``pool``; it updates ``job``."""
-    from quiltroll import conditions, scenario, sizing_study, studies
+    from quiltroll import conditions, scenario_io, sizing_study, studies
 
     def progress(p: studies.CaseProgress) -> None:
         if job.started is None:
@@ -166,7 +166,7 @@ def _drive_study(job: Job, folder: Path, duration_s, options: dict, stop, pool: 
         job.cases_done, job.n_cases = n_done, n_cases
         job.running = {k: v for k, v in job.running.items() if k != names[0]}
 
-    base, conds = scenario.load_conditions(folder / INPUT)
+    base, conds = scenario_io.load_conditions(folder / INPUT)
     run = {"duration_s": duration_s, "should_stop": stop, "on_done": on_done, "progress": progress, "pool": pool}
     if job.kind == "table2":
         res = studies.table2(folder, base.replace(quilt={"grid": options.get("grid", "reduced")}), **run)

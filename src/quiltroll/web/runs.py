@@ -80,10 +80,10 @@ def timeseries(folder: Path) -> pd.DataFrame:
 
 def theory_path(folder: Path) -> dict | None:
     """The theory on the ideal roll path (Eq. 13) for the run's resolved scenario."""
-    from quiltroll import scenario, theory
+    from quiltroll import scenario_io, theory
 
     try:
-        sc = scenario.load(folder / "scenario.toml")
+        sc = scenario_io.load(folder / "scenario.toml")
     except Exception:  # noqa: BLE001 -- a folder from another version: the plot goes without it
         return None
     return theory.theory_curve(sc)
