@@ -33,7 +33,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import mujoco
 import numpy as np
 
-from quiltroll import engine, scenario_io, studies
+from quiltroll import engine, scenario_io, studies, sweep
 
 TARGET_3D_WALL_PER_SIM = 0.9
 TARGET_REDUCED140_WALL_S = 10.0
@@ -62,7 +62,7 @@ def sweep_speedup() -> dict:
     wall = {}
     for jobs in (1, 2):
         t0 = time.perf_counter()
-        studies.run_many(scs, jobs=jobs, duration_s=30.0)
+        sweep.run_many(scs, jobs=jobs, duration_s=30.0)
         wall[jobs] = time.perf_counter() - t0
     return {"wall_1_s": wall[1], "wall_2_s": wall[2], "speedup": wall[1] / wall[2]}
 

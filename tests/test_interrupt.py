@@ -73,7 +73,7 @@ def test_stopped_dask_sweep_keeps_finished_cases_and_stops_the_rest():
     """On a local Dask cluster of one worker: a stop request after the first case finishes stops
     the running one at its next record ("interrupted", kept) and starts none of the rest."""
     distributed = pytest.importorskip("distributed")
-    from quiltroll import scenario_io, studies
+    from quiltroll import scenario_io, sweep
 
     # c0 is short (1 s simulated); the others wind a 2.8-3.0 m quilt (about 90 s simulated, 15-20 s
     # wall each): the stop, 1 s after c0 is done, finds c1 running whatever the machine's speed
@@ -93,8 +93,8 @@ def test_stopped_dask_sweep_keeps_finished_cases_and_stops_the_rest():
                     t_first.append(time.monotonic())
                 return bool(t_first) and time.monotonic() - t_first[0] > 1.0
 
-            results = studies.run_many(scs, scheduler=cluster.scheduler_address, should_stop=should_stop)
-    stopped, not_run = studies.cut_short(scs, results)
+            results = sweep.run_many(scs, scheduler=cluster.scheduler_address, should_stop=should_stop)
+    stopped, not_run = sweep.cut_short(scs, results)
     assert results["c0"].summary["stop_reason"] == "duration"
     assert stopped == ["c1"] and 0 < results["c1"].summary["sim_s"] < 300.0
     assert not_run == ["c2", "c3"]

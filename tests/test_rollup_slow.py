@@ -95,11 +95,11 @@ def test_full_scale_template_grid_is_converged():
     than the 3 cm thickness). The mean torque agrees within issue 7's converged tolerance, 4 %
     (measured 0.8 %), and the 1 s peak within 5 % (measured 3.4 %): the sizing's figures are
     grid-independent to that accuracy (docs/assumptions.md, "Full-scale templates")."""
-    from quiltroll import scenario_io, studies
+    from quiltroll import scenario_io, studies, sweep
 
     sc = scenario_io.load("liaoshen_60x8").replace(quilt=RIGID)
     assert sc.quilt.rows == 166 and sc.quilt.row_grading == "roll"
-    res = studies.run_many({"template": sc, "finer": sc.replace(quilt={"rows": 250})}, jobs=2)
+    res = sweep.run_many({"template": sc, "finer": sc.replace(quilt={"rows": 250})}, jobs=2)
     figures = {}
     for name, r in res.items():
         assert r.summary["stop_reason"] == "wound", name

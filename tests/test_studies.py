@@ -6,7 +6,7 @@ import threading
 import numpy as np
 import pytest
 
-from quiltroll import scenario_io, studies
+from quiltroll import scenario_io, studies, sweep
 from quiltroll.drive import RAMP_S
 from quiltroll.pool import CasePool
 from quiltroll.presets.table2 import STUDIES, TABLE2
@@ -34,11 +34,11 @@ def test_runner_serial_equals_parallel_equals_dask():
     # processes, started here): bit-identical channels
     distributed = pytest.importorskip("distributed")
     scs = {"a": _tiny(), "b": _tiny(thickness_m=0.02), "c": _tiny(length_m=2.0)}
-    serial = studies.run_many(scs, jobs=1, duration_s=3.0)
-    parallel = studies.run_many(scs, jobs=2, duration_s=3.0)
+    serial = sweep.run_many(scs, jobs=1, duration_s=3.0)
+    parallel = sweep.run_many(scs, jobs=2, duration_s=3.0)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
-        dask = studies.run_many(scs, duration_s=3.0, scheduler=cluster.scheduler_address)
+        dask = sweep.run_many(scs, duration_s=3.0, scheduler=cluster.scheduler_address)
     for name in scs:
         for ch, v in serial[name].channels.items():
             np.testing.assert_array_equal(v, parallel[name].channels[ch], err_msg=f"{name}:{ch}")
@@ -50,11 +50,11 @@ def test_unreachable_scheduler_is_a_clear_error():
     from quiltroll.errors import ScenarioError
 
     with pytest.raises(ScenarioError, match="--scheduler"):
-        studies.run_many({"a": _tiny()}, duration_s=0.1, scheduler="tcp://127.0.0.1:9")
+        sweep.run_many({"a": _tiny()}, duration_s=0.1, scheduler="tcp://127.0.0.1:9")
 
 
 def test_runner_runs_identical_scenarios_once():
-    res = studies.run_many({"x": _tiny(), "y": _tiny()}, jobs=1, duration_s=1.0)
+    res = sweep.run_many({"x": _tiny(), "y": _tiny()}, jobs=1, duration_s=1.0)
     assert res["x"] is res["y"]
 
 
@@ -63,7 +63,7 @@ def test_runner_reports_each_case_as_it_ends(jobs):
     # a study's progress: one call per distinct scenario, counting up, with the names sharing it
     calls = []
     scs = {"x": _tiny(), "y": _tiny(), "z": _tiny(thickness_m=0.02)}
-    res = studies.run_many(scs, jobs=jobs, duration_s=0.5, on_done=lambda *a: calls.append(a))
+    res = sweep.run_many(scs, jobs=jobs, duration_s=0.5, on_done=lambda *a: calls.append(a))
     assert [(c[2], c[3]) for c in calls] == [(1, 2), (2, 2)]
     assert sorted(tuple(c[0]) for c in calls) == [("x", "y"), ("z",)]
     for names, r, _, _ in calls:
@@ -83,29 +83,29 @@ def test_two_callers_share_a_pool_and_get_the_serial_results():
     second = {"c": _tiny(length_m=2.0), "d": _tiny(thickness_m=0.01)}
     got = {}
     with CasePool(2) as pool:
-        threads = [threading.Thread(target=lambda k, scs: got.update({k: studies.run_many(scs, duration_s=1.0,
+        threads = [threading.Thread(target=lambda k, scs: got.update({k: sweep.run_many(scs, duration_s=1.0,
                                                                                            pool=pool)}),
                                     args=(k, scs)) for k, scs in (("first", first), ("second", second))]
         for t in threads:
             t.start()
         for t in threads:
             t.join()
-    _same_channels(got["first"], studies.run_many(first, jobs=1, duration_s=1.0))
-    _same_channels(got["second"], studies.run_many(second, jobs=1, duration_s=1.0))
+    _same_channels(got["first"], sweep.run_many(first, jobs=1, duration_s=1.0))
+    _same_channels(got["second"], sweep.run_many(second, jobs=1, duration_s=1.0))
 
 
 def test_a_stop_on_a_shared_pool_stops_only_that_caller_and_its_queued_case_never_starts():
     other_running = threading.Event()
     other = {}
     with CasePool(1) as pool:
-        t = threading.Thread(target=lambda: other.update(studies.run_many(
+        t = threading.Thread(target=lambda: other.update(sweep.run_many(
             {"b": _tiny()}, duration_s=10.0, pool=pool, progress=lambda p: other_running.set())))
         t.start()
         assert other_running.wait(60)
         # this caller's case waits behind the other's (about 1 s wall) in the one worker; its stop
         # request turns true at the second look (the first is before the case is handed to the pool)
         looks = iter([False])
-        stopped = studies.run_many({"a": _tiny(thickness_m=0.02)}, duration_s=2.0, pool=pool,
+        stopped = sweep.run_many({"a": _tiny(thickness_m=0.02)}, duration_s=2.0, pool=pool,
                                    should_stop=lambda: next(looks, True))
         t.join()
     assert stopped == {}, {n: r.summary["stop_reason"] for n, r in stopped.items()}  # not even interrupted
@@ -116,7 +116,7 @@ def test_a_stop_on_a_shared_pool_stops_only_that_caller_and_its_queued_case_neve
 def test_progress_reports_time_and_torque_so_far(jobs):
     scs = {"x": _tiny(), "z": _tiny(thickness_m=0.02)}
     reports = []
-    res = studies.run_many(scs, jobs=jobs, duration_s=1.0, progress=reports.append)
+    res = sweep.run_many(scs, jobs=jobs, duration_s=1.0, progress=reports.append)
     for case, name in enumerate(scs, start=1):
         mine = [p for p in reports if p.names == [name]]
         assert len(mine) >= 3 and all(p.case == case and p.n_cases == 2 and p.total_s == 1.0 for p in mine)
@@ -246,7 +246,7 @@ def test_a_failed_snapshot_is_reported_not_swallowed(tmp_path, monkeypatch):
         raise RuntimeError("no OpenGL context")
 
     monkeypatch.setattr(render, "snapshots", no_gl)
-    with pytest.warns(UserWarning, match="case: no rendered snapshot .RuntimeError: no OpenGL context"):
+    with pytest.warns(UserWarning, match="case: no snapshots .RuntimeError: no OpenGL context"):
         studies._save_case(tmp_path, "case", sc, res)
     assert (tmp_path / "case" / "sideview.png").exists()  # the side view stands in
 

@@ -15,12 +15,15 @@ from pathlib import Path
 
 @contextmanager
 def replacing(path: str | Path) -> Iterator[Path]:
-    """A temporary path to write ``path``'s content to; renamed onto ``path`` if the block ends
-    without an exception, removed otherwise. The suffix is kept (libraries choose formats by it)."""
+    """A temporary path to write ``path``'s content to; flushed to the disk (fsync) and renamed
+    onto ``path`` if the block ends without an exception, removed otherwise. The suffix is kept
+    (libraries choose formats by it)."""
     path = Path(path)
     tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
     try:
         yield tmp
+        with open(tmp, "rb") as f:  # on the disk before the rename: a crash leaves old or new, whole
+            os.fsync(f.fileno())
         os.replace(tmp, path)
     finally:
         if tmp.exists():

@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from quiltroll import atomic, plots, report, studies
+from quiltroll import atomic, plots, report, runfolder, sweep
+from quiltroll.errors import ScenarioError
 from quiltroll.result import Result
 from quiltroll.model import build
 from quiltroll.scenario import AUTO, Scenario
@@ -57,7 +58,14 @@ pressed on the tube with up to 27 kN, fluttered); at 0.5 ms it runs on 12 and 24
 
 def cases(base: Scenario, causes: tuple[str, ...]) -> dict[str, Scenario]:
     """Each cause without (``CAUSE``) and with (``CAUSE+pi``) the correction, at no larger a time
-    step than :data:`MAX_STEP_S` gives the cause."""
+    step than :data:`MAX_STEP_S` gives the cause. ScenarioError if a cause is unknown or ``base`` is
+    not a double-side machine on the full grid."""
+    unknown = [c for c in causes if c not in CAUSES]
+    if unknown:
+        raise ScenarioError("--causes", f"must name causes among {', '.join(CAUSES)}; got {', '.join(unknown)}")
+    if base.machine.layout != "double" or base.quilt.grid != "full":
+        raise ScenarioError("--scenario", 'must be a double-side machine on the full grid (machine.layout = "double", '
+                                          'quilt.grid = "full"), such as examples/fullscale_double.toml')
     out = {}
     for cause in causes:
         sc = base.replace(**CAUSES[cause][1])
@@ -150,19 +158,17 @@ def deviation(out_dir: str | Path, base: Scenario, causes: tuple[str, ...] = tup
               should_stop=None, on_done=None, progress=None, pool=None) -> DeviationResult:
     """Run every cause without and with the correction on ``base`` (a double-layout scenario) and
     write ``deviation.csv``, ``effect.csv``, ``skew.png``, each case's run and ``fig7.png``, and
-    ``report.md`` into ``out_dir``. The cases run as :func:`quiltroll.studies.run_many` runs them
+    ``report.md`` into ``out_dir``. The cases run as :func:`quiltroll.sweep.run_many` runs them
     (``jobs``, ``pool``, ``scheduler``, ``should_stop``, ``on_done``, ``progress``)."""
     wall0 = time.perf_counter()
+    scs = cases(base, causes)  # every case checked before any runs, or the folder is touched
     out = atomic.begin(out_dir)
-    scs = cases(base, causes)
-    results = studies.run_many(scs, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
+    results = sweep.run_many(scs, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
                                on_done=on_done, progress=progress, pool=pool)
-    stopped, not_run = studies.cut_short(scs, results)
+    stopped, not_run = sweep.cut_short(scs, results)
     rows = []
     for name, res in results.items():
-        d = res.save(out / name)
-        if len(res.channels["t_s"]):
-            plots.save(plots.fig7_figure(res.channels, title=f"{name}: {CAUSES[cause_of(name)][0]}"), d / "fig7.png")
+        runfolder.write(out / name, scs[name], res, title=f"{name}: {CAUSES[cause_of(name)][0]}", snapshots=None)
         rows.append(case_row(name, scs[name], res))
     table = pd.DataFrame(rows)
     effect = _effect(table, results) if len(table) else pd.DataFrame()
@@ -172,7 +178,7 @@ def deviation(out_dir: str | Path, base: Scenario, causes: tuple[str, ...] = tup
         effect.to_csv(tmp, index=False, float_format="%.4g")
     plots.save(plots.skew_figure({n: r.channels for n, r in results.items() if len(r.channels["t_s"])}, cause_of), out / "skew.png")
     wall = time.perf_counter() - wall0
-    path = _report(out, base, scs, results, table, effect, studies.workers(jobs, pool), wall, stopped, not_run)
+    path = _report(out, base, scs, results, table, effect, sweep.workers(jobs, pool), wall, stopped, not_run)
     return DeviationResult(results, table, effect, path, wall, stopped, not_run)
 
 
@@ -192,7 +198,7 @@ def _report(out, base, scs, results, table, effect, jobs, wall, stopped, not_run
     sections = [
         ("Summary", f"{len(results)} runs on {jobs} worker(s), wall {wall:.0f} s. Causes:\n\n{what}\n\n"
                     f"`{CORRECTED}`: with the position-detection PI correction ([control] of the base scenario)."
-                    + studies._cut_short_text(stopped, not_run) + "\n\n"
+                    + sweep.cut_short_text(stopped, not_run) + "\n\n"
                     + report.md_table(table.to_dict("records"), cols)),
         ("What the correction does", report.md_table(effect.to_dict("records"), ecols) if len(effect) else "no pair ran"),
         ("Skew against time", "![skew](skew.png)"),

@@ -73,9 +73,9 @@ def run_companion(sc: Scenario, duration_s: float | None, stop_event) -> dict:
     import os
 
     from quiltroll import engine
-    from quiltroll.studies import POOL_POLL_S, _PolledStop
+    from quiltroll.pool import POOL_POLL_S, PolledStop
 
-    parent, polled = os.getppid(), _PolledStop(stop_event, POOL_POLL_S)
+    parent, polled = os.getppid(), PolledStop(stop_event, POOL_POLL_S)
 
     def should_stop() -> bool:
         return os.getppid() != parent or polled()

@@ -8,7 +8,7 @@ travel in a submitted call's arguments; a plain ``ctx.Event`` cannot.
 
 Callers in several threads may share one pool (the web app's jobs, :mod:`quiltroll.web.jobs`):
 their calls wait in the executor's one first-in-first-out queue, so they queue rather than
-overload the machine. :func:`quiltroll.studies.run_many` uses a given pool or makes one per call.
+overload the machine. :func:`quiltroll.sweep.run_many` uses a given pool or makes one per call.
 """
 
 from __future__ import annotations
@@ -16,8 +16,13 @@ from __future__ import annotations
 import multiprocessing
 import signal
 import threading
+import time
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+
+
+POOL_POLL_S = 0.05
+"""Wall time [s] between a pool case's reads of its stop event."""
 
 
 def _init_worker() -> None:
@@ -69,3 +74,20 @@ class CasePool:
 
     def __exit__(self, *exc) -> None:
         self.shutdown()
+
+
+class PolledStop:
+    """A case's ``should_stop``: ``is_set()`` of an event in another process (a manager's, or a Dask
+    cluster's), read at most every ``every_s`` of wall time (each read is a round trip)."""
+
+    def __init__(self, event, every_s: float):
+        self.event, self.every_s = event, every_s
+        self.last = 0.0
+        self.set = False
+
+    def __call__(self) -> bool:
+        now = time.monotonic()
+        if not self.set and now - self.last >= self.every_s:
+            self.last = now
+            self.set = self.event.is_set()
+        return self.set

@@ -126,24 +126,25 @@ def run_summary_rows(s: dict) -> list[dict]:
     return rows
 
 
-def run_report(out: Path, sc, res, built=None) -> list[str]:
+def run_report(out: Path, sc, res, built=None, snapshots: int | None = 3) -> list[str]:
     """``report.md`` of a run: summary, torque plot, side view and (if OpenGL works) snapshots;
     returns the warnings it met (no snapshots where there is no OpenGL). ``built``: the run's
     :class:`quiltroll.model.Built` (``run.st.b``), which the pictures then use instead of
-    building the model again."""
+    building the model again; ``snapshots``: how many of the side view's three times (start,
+    middle, end) are rendered, the last ones (1 to 3; None: neither side view nor snapshots)."""
     import numpy as np
 
     from quiltroll import plots, render
 
     warnings = []
     pics = ""
-    if len(res.channels["t_s"]) and res.states:
+    if len(res.channels["t_s"]) and res.states and snapshots is not None:
         rep = render.Replay.from_result(sc, res, built)
         times = tuple(np.linspace(rep.t_s[0], rep.t_s[-1], 3))
         plots.save(render.side_view_figure(rep, times), out / "sideview.png")
         pics = "![side view](sideview.png)\n\n"
         try:
-            snaps = render.snapshots(rep, times, out / "snapshots", width=480, height=360)
+            snaps = render.snapshots(rep, times[-snapshots:], out / "snapshots", width=480, height=360)
             pics += " ".join(f"![{f.stem}](snapshots/{f.name})" for f in snaps)
         except Exception as exc:  # noqa: BLE001 -- no OpenGL here: the side view stands in, and we say so
             warnings.append(f"no snapshots ({type(exc).__name__}: {exc}); side view only")
@@ -152,7 +153,7 @@ def run_report(out: Path, sc, res, built=None) -> list[str]:
     write(out / "report.md", "quiltroll run", [
         ("Summary", md_table(run_summary_rows(res.summary), [("quantity", "quantity", ""), ("value", "value", "")])),
         ("Drive torque", "![torque](torque.png)" + ("\n\n![Fig. 7](fig7.png)" if double else "")),
-        ("Roll-up", pics or "no states"),
+        ("Roll-up", pics or ("not drawn" if snapshots is None else "no states")),
         ("Scenario", scenario_block("resolved", res.scenario_toml)),
         ("Software", versions()),
     ])

@@ -32,26 +32,17 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from quiltroll import felt_law, theory
-from quiltroll.result import PEAK_WINDOW_S, smoothed
+from quiltroll.roll_figures import compared, quasi_static, summarize  # noqa: F401 -- re-exported
+from quiltroll.roll_support import (  # noqa: F401 -- re-exported: the roll's support
+    FLAT_POINTS, NEWTON_STEPS, NEWTON_TOL, SUPPORT_POINTS, _ramp, _surface, draping_length_m, layer_pressure_Pa,
+    rigid_step_lever_m, support,
+)
 
 G = theory.G_M_S2
 
 POINTS_PER_TURN = 720
 """Drive angles per turn of the roll [-] (0.5 deg): the 1 s peak moves by under 0.1 % when doubled
 (tests/test_roll_model.py)."""
-
-NEWTON_STEPS = 80
-"""Most Newton steps of :func:`support`'s axis height (each kept inside a shrinking bracket)."""
-
-NEWTON_TOL = 1e-10
-"""The load the bed carries matches the roll's to this fraction (tests/test_roll_model.py)."""
-
-SUPPORT_POINTS = 121
-"""Points across the contact patch of :func:`support` (the patch and the step's ramp)."""
-
-FLAT_POINTS = 61
-"""Points across the patch of the round roll (no step within reach), for the sinkage and the axis's
-height there."""
 
 COMPONENTS = ("lift", "rolling", "bending", "pickup", "curvature", "step")
 """The torque's terms, each a channel ``torque_<name>_Nm``."""
@@ -132,36 +123,6 @@ class RollInputs:
         return replace(self, compression_modulus_Pa=math.inf, draping_length_m=0.0)
 
 
-def draping_length_m(bending_rigidity_Nm, thickness_m, modulus_Pa: float, step_m, pressure_Pa):
-    """Length [m] over which the layer wound over the step bridges it: the longer of two.
-
-    - On the felt: the layer is a plate of rigidity ``D`` on the layer beneath, a Winkler
-      foundation of stiffness ``E_c / h`` per area; its deflection dies out over
-      ``pi / beta = pi (4 D h / E_c)^(1/4)`` (Hetenyi's beam on elastic foundation).
-    - Lifted off: a plate pressed by ``p`` onto a base and lifted by ``s`` at one point leaves
-      the base over ``(24 D s / p)^(1/4)`` (``p a / 2`` lifts it; moment-area:
-      ``s = p a^4 / (24 D)``), whatever the base's stiffness.
-    ``pressure_Pa`` is the contact pressure under the roll that presses the layer down."""
-    d = bending_rigidity_Nm
-    on_felt = math.pi * (4.0 * d * np.asarray(thickness_m) / modulus_Pa) ** 0.25 if math.isfinite(modulus_Pa) else 0.0
-    p = np.asarray(pressure_Pa, dtype=float)
-    lifted = np.where(p > 0, (24.0 * d * np.asarray(step_m) / np.where(p > 0, p, 1.0)) ** 0.25, 0.0)
-    return np.maximum(on_felt, lifted)
-
-
-def rigid_step_lever_m(radius_m, step_m):
-    """How far ahead of the axis [m] a rigid roll of radius ``R`` first touches the corner of a
-    step ``h`` higher than its bottom: ``sqrt((R + h)^2 - R^2) = sqrt(2 R h + h^2)``."""
-    return np.sqrt(2.0 * radius_m * step_m + step_m**2)
-
-
-def layer_pressure_Pa(inner_weight_N: float, radius_m: float, width_m: float) -> float:
-    """Mean pressure [Pa] on a layer at ``radius_m`` that carries the weight inside it (shaft and
-    inner layers) down to the roof: a pin in a bore, pressure ``p0 cos(phi)`` over the lower half
-    with ``p0 = 2 W / (pi r L)``, averaged over the whole turn, ``2 W / (pi^2 r L)``."""
-    return 2.0 * inner_weight_N / (math.pi**2 * radius_m * width_m)
-
-
 def compressed_layers(inp: RollInputs, turns: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The compressed spiral, layer by layer: for turns ``n = 0 .. turns-1`` the radius ``R_n`` [m] of
     the surface layer ``n`` is wound onto, its thickness ``h_n`` [m] under :func:`layer_pressure_Pa`
@@ -182,95 +143,6 @@ def compressed_layers(inp: RollInputs, turns: int) -> tuple[np.ndarray, np.ndarr
         r[n + 1] = r[n] + h[n]
         s[n + 1] = s[n] + 2.0 * math.pi * (r[n] + 0.5 * h[n])
     return r[:-1], h, s[:-1]
-
-
-def _ramp(x):
-    """Smooth step 0 -> 1 over ``x`` in (-1/2, 1/2) (a half sine); a sharp one at ``x = 0`` for L = 0."""
-    return np.where(x <= -0.5, 0.0, np.where(x >= 0.5, 1.0, 0.5 * (1.0 + np.sin(np.pi * np.clip(x, -0.5, 0.5)))))
-
-
-def _surface(psi, radius_m, step_m, step_psi, prev_m, prev_psi, drape_m):
-    """Radius [m] of the roll's surface at angle ``psi`` ahead of its bottom: ``R`` between the
-    last step (``prev_psi``, behind, ``prev_m`` lower before it) and the next (``step_psi``, ahead,
-    ``step_m`` higher after it), each bridged over ``drape_m``."""
-    if np.all(drape_m == 0.0):
-        up = (psi >= step_psi).astype(float)
-        down = (psi < prev_psi).astype(float)
-    else:
-        up = _ramp(radius_m * (psi - step_psi) / drape_m)
-        down = 1.0 - _ramp(radius_m * (psi - prev_psi) / drape_m)
-    return radius_m + step_m * up - prev_m * down
-
-
-def support(radius_m, step_m, step_psi, prev_m, prev_psi, drape_m, load_N_m, foundation_m, modulus_Pa: float,
-            exponent: float, points: int | None = None) -> dict[str, np.ndarray]:
-    """Where the roof carries the roll (arrays of equal shape, one value per state).
-
-    The roll's surface (:func:`_surface`) is pressed onto a felt foundation of free thickness
-    ``foundation_m`` [m] (the layer being wound and the roll's outer layer) that pushes back with
-    the felt law's pressure at the local strain (a Winkler bed, as in hydroelastic contact).
-    The axis sinks until the pressure, integrated across the patch, carries ``load_N_m`` [N per
-    metre of width]. A rigid felt (``modulus_Pa = inf``) carries it at the surface's lowest point.
-    Returns ``x_c_m`` (centroid of the support ahead of the axis), ``half_width_m`` (half the
-    patch's length along the roof), ``sinkage_m`` (the deepest compression) and ``rise_m`` (the
-    axis's height above the foundation's free surface)."""
-    shape = np.broadcast(radius_m, step_m, step_psi, prev_m, prev_psi, drape_m, load_N_m, foundation_m).shape
-    a = [np.broadcast_to(np.asarray(v, dtype=float), shape).reshape(-1, 1)
-         for v in (radius_m, step_m, step_psi, prev_m, prev_psi, drape_m, load_N_m, foundation_m)]
-    r, hs, ps, hp, pp, dr, load, tf = a
-    # how deep the axis sinks, at most: a linear bed (the felt stiffens) under a parabola,
-    # load = (E_c / t_f) (4/3) e sqrt(2 R e)
-    if math.isfinite(modulus_Pa):
-        deep = np.minimum((0.75 * load * tf / (modulus_Pa * np.sqrt(2.0 * r))) ** (2.0 / 3.0), felt_law.MAX_STRAIN * tf)
-    else:
-        deep = 0.0
-    reach = (np.sqrt(2.0 * r * (deep + hs + hp)) + dr) / r
-    span = np.minimum(np.pi / 2, 1.2 * reach)
-    u = np.linspace(-1.0, 1.0, points or SUPPORT_POINTS)[None, :]
-    psi = span * u
-    if not math.isfinite(modulus_Pa):
-        # the lowest point, the step's corner included exactly
-        psi = np.concatenate([psi, np.clip(ps, -span, span), np.clip(pp, -span, span)], axis=1)
-    surf = _surface(psi, r, hs, ps, hp, pp, dr)
-    low = surf * np.cos(psi)            # depth of the surface below the axis
-    xi = surf * np.sin(psi)             # its distance ahead of the axis
-    top = low.max(axis=1, keepdims=True)
-    if not math.isfinite(modulus_Pa):
-        j = np.argmax(low - 1e-15 * np.abs(psi), axis=1)[:, None]
-        x_c = np.take_along_axis(xi, j, axis=1)
-        zero = np.zeros_like(x_c)
-        return {k: v.reshape(shape) for k, v in
-                {"x_c_m": x_c, "half_width_m": zero, "sinkage_m": zero, "rise_m": top}.items()}
-    dxi = np.gradient(xi, axis=1)
-
-    def carried(y):
-        eps = np.clip((low - y) / tf, 0.0, felt_law.MAX_STRAIN)
-        p = felt_law.pressure_Pa(eps, modulus_Pa, exponent)
-        # dP/d(eps) = E_c (1 - eps)^(-1/b - 1), where pressed
-        slope = np.where(eps > 0, modulus_Pa * (1.0 - eps) ** (-1.0 / exponent - 1.0), 0.0)
-        return p, (p * dxi).sum(axis=1, keepdims=True), -(slope * dxi).sum(axis=1, keepdims=True) / tf
-
-    # Newton's method on the axis height, kept inside a shrinking bracket (bisection where it leaves it)
-    hi, lo = top.copy(), top - felt_law.MAX_STRAIN * tf
-    y = top - np.minimum(deep, 0.5 * tf)   # the linear bed's sinkage: Newton starts near the answer
-    for _ in range(NEWTON_STEPS):
-        _, f, df = carried(y)
-        if np.all(np.abs(f - load) <= NEWTON_TOL * load):
-            break
-        over = f > load
-        lo = np.where(over, y, lo)
-        hi = np.where(over, hi, y)
-        step = np.where(df < 0, (f - load) / np.where(df < 0, df, -1.0), 0.0)
-        nxt = y - step
-        y = np.where((nxt > lo) & (nxt < hi) & (df < 0), nxt, 0.5 * (lo + hi))
-    p, f, _ = carried(y)
-    x_c = (p * xi * dxi).sum(axis=1, keepdims=True) / np.maximum(f, 1e-300)
-    pressed = p > 0
-    half = 0.5 * (np.where(pressed, xi, -np.inf).max(axis=1, keepdims=True)
-                  - np.where(pressed, xi, np.inf).min(axis=1, keepdims=True))
-    return {k: v.reshape(shape) for k, v in
-            {"x_c_m": x_c, "half_width_m": np.where(np.isfinite(half), half, 0.0), "sinkage_m": top - y,
-             "rise_m": y}.items()}
 
 
 def _curvature(profile, u_m: np.ndarray) -> np.ndarray:
@@ -472,71 +344,6 @@ def roll_up(inp: RollInputs, profile, *, release: bool = False, points_per_turn:
     return {k: np.concatenate([ch[k], back[k]]) for k in ch}
 
 
-def _peak_1s(ch: dict[str, np.ndarray]) -> tuple[dict[str, np.ndarray], int, float]:
-    """The roll-up's channels, the index of its 1 s peak and that peak [N m]."""
-    up = ch["phase"] == 0
-    cu = {k: v[up] for k, v in ch.items()}
-    one = smoothed(cu, PEAK_WINDOW_S)
-    j = int(np.argmax(one))
-    return cu, j, float(one[j])
-
-
-def summarize(ch: dict[str, np.ndarray]) -> dict:
-    """The figures a run reports, from the model's channels: ``peak_Nm`` and ``peak_1s_Nm`` (with
-    its time, slope and the roll's radius there), ``mean_torque_Nm``, ``rms_torque_Nm`` over the
-    roll-up; with a release, ``holding_Nm`` (the largest 1 s mean while releasing) and
-    ``holding_at_rest_Nm`` (the conservative torque alone, no rolling resistance)."""
-    up = ch["phase"] == 0
-    cu, j, peak = _peak_1s(ch)
-    tq = cu["torque_Nm"]
-    out = {"peak_Nm": float(tq.max()), "peak_1s_Nm": peak, "t_at_peak_1s_s": float(cu["t_s"][j]),
-           "slope_at_peak_1s_deg": float(cu["slope_deg"][j]), "radius_at_peak_1s_m": float(cu["roll_radius_m"][j]),
-           "mean_torque_Nm": float(tq.mean()),
-           "rms_torque_Nm": float(np.sqrt(np.mean(tq**2))), "max_theory_torque_Nm": float(cu["theory_torque_Nm"].max()),
-           "mean_ratio_to_theory": float(tq.mean() / cu["theory_torque_Nm"].mean()),
-           "t_wound_s": float(cu["t_s"][-1])}
-    down = ~up
-    if down.any():
-        cd = {k: v[down] for k, v in ch.items()}
-        out["holding_Nm"] = float(smoothed(cd, PEAK_WINDOW_S).max())
-        out["holding_at_rest_Nm"] = float((cd["torque_Nm"] - cd["torque_rolling_Nm"]).max())
-    return out
-
-
-def quasi_static(inp: RollInputs, ch: dict[str, np.ndarray]) -> dict:
-    """Whether the quasi-static model holds at the drive's speed ``omega``.
-
-    ``climb_s``: how long the climb of a step lasts at the roll-up's 1 s peak, ``(2 b + L) / (omega R)``
-    (``b`` the patch's half-width, ``L`` the draping length; a rigid quilt: the longer of ``L / R``
-    and the pivot's ``acos(R / (R + h))``, over ``omega``). ``inertia_over_weight``: the largest
-    inertial force of the climb over the weight's part normal to the roof. The support's offset
-    ``x_c`` is the axis's rise per radian, ``dY/dtheta``, so the axis accelerates normal to the
-    roof by ``omega^2 dx_c/dtheta``; the quasi-static limit holds while that is a small fraction of
-    ``g cos(a)``. ``bounce_s``: the period of the roll bouncing on the felt bed, ``2 pi sqrt(m / k)``
-    (``k = dN / d(sinkage)``; None for a rigid quilt), which a climb must outlast. The roll has no
-    pendulum of its own to compare with: its centre of mass sits above its contact, so rocking on
-    the contact is neutral on a flat roof, and on the step's corner an inverted pendulum that the
-    drive carries over."""
-    cu, j, _ = _peak_1s(ch)
-    r, s, a = float(cu["roll_radius_m"][j]), float(cu["rolled_length_m"][j]), math.radians(cu["slope_deg"][j])
-    h = inp.thickness_m
-    half, drape = float(cu["contact_half_width_m"][j]), float(cu["drape_m"][j])
-    wind = np.radians(cu["winding_angle_deg"])
-    accel = inp.speed_rad_s**2 * np.abs(np.gradient(cu["support_offset_m"], wind)) if len(wind) > 1 else np.zeros(1)
-    inertia = float(np.max(accel / (G * np.cos(np.radians(cu["slope_deg"])))))
-    if math.isfinite(inp.compression_modulus_Pa):
-        climb = (2 * half + drape) / (inp.speed_rad_s * r)
-        mass = inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * s
-        load = mass * G * math.cos(a) / inp.width_m
-        e = [float(support(r, 0.0, 1.0, 0.0, -1.0, 0.0, q, 2 * h, inp.compression_modulus_Pa,
-                           inp.compression_exponent, points=1001)["sinkage_m"]) for q in (0.9 * load, 1.1 * load)]
-        bounce = 2 * math.pi * math.sqrt(mass / (0.2 * load * inp.width_m / (e[1] - e[0])))
-    else:
-        climb = max(drape / r, math.acos(r / (r + h))) / inp.speed_rad_s
-        bounce = None
-    return {"climb_s": climb, "inertia_over_weight": inertia, "bounce_s": bounce}
-
-
 def figures(sc, channels: dict[str, np.ndarray] | None = None) -> dict:
     """The semi-analytic roll's figures for scenario ``sc`` (a run's ``summary["roll_model"]``): its
     :func:`summarize` (with the release where the scenario releases), ``contacts`` (``"felt"`` or
@@ -579,12 +386,3 @@ def on_records(channels: dict[str, np.ndarray], sc) -> dict[str, np.ndarray]:
     terms = state_torques(inp, theta, rolled, np.radians(channels["slope_deg"]), kappa)
     torque = sum(terms[c] for c in COMPONENTS) - 2.0 * terms["rolling"] * (channels["phase"] == 1)
     return channels | {"roll_model_torque_Nm": torque}
-
-
-def compared(model: dict, run: dict) -> dict:
-    """The model's :func:`figures` with the simulation's over its own (``sim_over_model_peak_1s``,
-    ``sim_over_model_mean``) where the run wound the quilt (``stop_reason`` "wound" or "released");
-    a run that ended early covers only part of the roll-up, and its ratios are None."""
-    done = run.get("stop_reason") in ("wound", "released") and run.get("peak_1s_Nm") is not None
-    return dict(model, sim_over_model_peak_1s=run["peak_1s_Nm"] / model["peak_1s_Nm"] if done else None,
-                sim_over_model_mean=run["mean_torque_Nm"] / model["mean_torque_Nm"] if done else None)

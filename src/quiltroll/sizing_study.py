@@ -16,9 +16,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from quiltroll import atomic, conditions, grid_error, plots, report, roll_model, sizing, studies, theory, validation
+from quiltroll import atomic, conditions, grid_error, plots, report, roll_model, runfolder, sizing, sweep, theory, validation
+from quiltroll.errors import ScenarioError
 from quiltroll.machine import TubeSection
-from quiltroll.result import Result
+from quiltroll.result import Result, smoothed
 from quiltroll.scenario import Scenario
 
 
@@ -41,7 +42,7 @@ def condition_row(sc: Scenario, cond: conditions.Condition, res: Result) -> dict
     ch, s = res.channels, res.summary
     up = ch["phase"] == 0
     up_ch = {k: v[up] for k, v in ch.items()}
-    smooth = studies.smoothed(up_ch, 1.0) if up.any() else np.zeros(0)
+    smooth = smoothed(up_ch, 1.0) if up.any() else np.zeros(0)
     omega = math.radians(sc.drive.speed_deg_s)
     on = up & (ch["t_s"] > 1.0)
     k_fit = (validation.fit_k(ch["torque_Nm"][on], np.maximum(ch["rolled_length_m"][on], 0.0),
@@ -206,6 +207,19 @@ def _unfinished(rows: list[dict]) -> str:
             + "; ".join(f"{name}: {report.stop_words(why)}" for name, why in cut.items()) + ".")
 
 
+def chosen(file_conditions: list[conditions.Condition], names: list[str] | None = None) -> list[conditions.Condition]:
+    """The conditions to size for: those named (``names``, from the scenario file's or the built-in
+    :data:`quiltroll.conditions.DEFAULTS`), else the file's, else the built-in ones."""
+    if not names:
+        return list(file_conditions) or list(conditions.DEFAULTS.values())
+    pool = dict(conditions.DEFAULTS) | {c.name: c for c in file_conditions}
+    bad = [n for n in names if n not in pool]
+    if bad:
+        raise ScenarioError("--conditions", f"must name conditions of the scenario or of "
+                                            f"{', '.join(conditions.KINDS)}; got {', '.join(bad)}")
+    return [pool[n] for n in names]
+
+
 COMPANION = "~half_rows"
 """Suffix of a condition's companion case (half its rows) in the sizing's results."""
 
@@ -217,25 +231,29 @@ def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition],
     """Simulate ``base`` under each condition (roll-up, then release), size it for each layout and
     write ``sizing.csv``, ``sizing.json``, ``report.md`` and one torque figure per condition into
     ``out_dir`` (each condition's run in ``out_dir/NAME/``). The conditions run as
-    :func:`quiltroll.studies.run_many` runs them (``jobs``, ``pool``, ``scheduler``, ``should_stop``,
+    :func:`quiltroll.sweep.run_many` runs them (``jobs``, ``pool``, ``scheduler``, ``should_stop``,
     ``on_done``, ``progress``). ``quick``: size from the semi-analytic roll alone
-    (:func:`model_row`), in seconds, with no simulation."""
-    out = atomic.begin(out_dir)
+    (:func:`model_row`), in seconds, with no simulation. Every condition and layout is checked
+    before anything runs or the folder is touched."""
+    bad = [n for n in layouts if n not in sizing.LAYOUTS]
+    if bad:
+        raise ScenarioError("--layouts", f"must name layouts of {', '.join(sizing.LAYOUTS)}; got {', '.join(bad)}")
     scs = {c.name: conditions.apply(base, c).replace(drive={"direction": "release"}) for c in conds}
+    out = atomic.begin(out_dir)
     if quick:
         return _size_quick(out, base, conds, scs, service_factor, layouts)
     # each condition's companion on half the rows: the grid error of its 1 s peak
     coarse = {f"{name}{COMPANION}": grid_error.companion(sc) for name, sc in scs.items()}
     coarse = {k: v for k, v in coarse.items() if v is not None}
-    results = studies.run_many(scs | coarse, jobs=jobs, duration_s=duration_s, scheduler=scheduler,
+    results = sweep.run_many(scs | coarse, jobs=jobs, duration_s=duration_s, scheduler=scheduler,
                                should_stop=should_stop, on_done=on_done, progress=progress, pool=pool)
-    stopped, not_run = studies.cut_short(scs | coarse, results)
+    stopped, not_run = sweep.cut_short(scs | coarse, results)
     rows = []
     for c in conds:
         if c.name not in results:
             continue
         res, sc = results[c.name], scs[c.name]
-        res.save(out / c.name)
+        runfolder.write(out / c.name, sc, res, title=c.name, snapshots=None)
         plots.save(plots.torque_figure(res.channels, title=f"{c.name}: drive torque",
                                        theory=theory.theory_curve(sc)), out / f"torque_{c.name}.png")
         key = f"{c.name}{COMPANION}"
@@ -286,7 +304,7 @@ def _report(out, base, conds, rows, text, service_factor, stopped, not_run, quic
             ("shaft_twist_deg", "twist [deg]", ".2f"), ("edge_lag_mm", "edge lag [mm]", ".0f"), ("holding_Nm", "holding, moving [N m]", ".1f"),
             ("static_holding_Nm", "holding, at rest [N m]", ".1f"),
             ("brake_Nm", "brake per motor [N m]", ".1f"), ("stop", "run ended", "")]
-    cut = studies._cut_short_text(stopped, not_run)
+    cut = sweep.cut_short_text(stopped, not_run)
     figs = "\n\n".join(f"![{c.name}](torque_{c.name}.png)" for c in conds if any(r["condition"] == c.name for r in rows))
     report.write(out / "report.md", "Sizing", [
         ("Answer", text + cut),

@@ -1,43 +1,26 @@
-"""Studies: many scenarios in a process pool, the paper's Table 2, and discretisation convergence.
+"""Studies: the paper's Table 2 and discretisation convergence, their tables, findings and reports.
 
-:func:`run_many` runs a study's cases serially, in a :class:`quiltroll.pool.CasePool` (its own, or
-one shared with other callers such as the web app's jobs) or on a Dask cluster, with a stop
-request, a call as each case ends and per-case progress (:class:`CaseProgress`: simulated time,
-torque so far). The study functions pass ``jobs``, ``pool``, ``scheduler``, ``should_stop``,
-``on_done`` and ``progress`` on to it.
-
-Each study writes every case's full outputs (``CASE/timeseries.csv``, ``summary.json``,
-``scenario.toml``, ``torque.png``), its figures, a CSV table and ``report.md``.
+Each study defines its cases, runs them through :func:`quiltroll.sweep.run_many` (``jobs``,
+``pool``, ``scheduler``, ``should_stop``, ``on_done``, ``progress``) and writes every case's run
+folder (:func:`quiltroll.runfolder.write`), its figures, a CSV table and ``report.md``.
 """
 
 from __future__ import annotations
 
 import math
 import time
-import uuid
 import warnings
-from concurrent.futures import FIRST_COMPLETED, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from quiltroll import atomic, plots, report, result, theory
-from quiltroll.presets.table2 import STUDIES, TABLE2
-from quiltroll.errors import ScenarioError
+from quiltroll import atomic, plots, report, result, runfolder, sweep, theory
 from quiltroll.pool import CasePool
+from quiltroll.presets.table2 import STUDIES, TABLE2
 from quiltroll.result import Result
 from quiltroll.scenario import Scenario
-
-STATE_INTERVAL_S = 0.5
-"""Each case keeps its state about every 0.5 s (``CASE/states.npz``) for its pictures."""
-
-POOL_POLL_S = 0.05
-"""Wall time [s] between a pool case's reads of its stop event."""
-
-DASK_POLL_S = 0.5
-"""Wall time [s] between a Dask task's reads of the cluster-wide stop event."""
 
 SMOOTH_S = 2.0
 """Window [s] of the centred moving mean used for the 'smoothed peak' (removes fragment ripple)."""
@@ -45,230 +28,6 @@ SMOOTH_S = 2.0
 PAPER_PEAK_SLOPE_DEG = (25.0, 30.0)
 PAPER_PEAK_T_S = 15.0
 """The paper's statement on the maximum load: 'emerging at 15 s with a slope of 25 deg to 30 deg'."""
-
-
-@dataclass(frozen=True)
-class CaseProgress:
-    """Where a running case of :func:`run_many` stands (its ``progress`` callback's argument)."""
-
-    names: list[str]
-    """The case's names (those sharing its scenario)."""
-    case: int
-    """Its number among the distinct scenarios, 1 to ``n_cases``, in the order given."""
-    n_cases: int
-    t_s: float
-    """Simulated time so far [s]."""
-    total_s: float
-    """Simulated time it runs to at most [s]."""
-    torque_Nm: float | None
-    """Drive torque at the last record [N m] (None before the first)."""
-    peak_Nm: float | None
-    """Largest drive torque of the roll-up so far [N m]: after the drive's speed ramp, as the
-    summary's ``max_torque_Nm`` (None before)."""
-
-
-def _simulate(args: tuple[Scenario, float | None, bool], should_stop=None, report=None):
-    """One case; ``report(t_s, total_s, torque_Nm, peak_Nm)`` about every simulated half second
-    (:class:`CaseProgress`). Its :class:`Result`, or, if the third argument is true, the result
-    and the case's built model (for its pictures)."""
-    from quiltroll import engine
-    from quiltroll.run.summary import rolling_up
-
-    sc, duration, with_model = args
-    run = engine.Run(sc, duration_s=duration, keep_states=STATE_INTERVAL_S)
-    progress = None
-    if report is not None:
-        seen = {"n": 0, "peak": None}
-
-        def progress(t_s, total_s):
-            rows = run.probe.rows
-            n, tq = len(rows["t_s"]), rows["torque_Nm"]
-            new = {k: np.asarray(rows[k][seen["n"]:n]) for k in ("t_s", "phase", "torque_Nm")}
-            up = new["torque_Nm"][rolling_up(new, sc.numerics.record_interval_s)]
-            if len(up):
-                seen["peak"] = float(up.max()) if seen["peak"] is None else max(seen["peak"], float(up.max()))
-            seen["n"] = n
-            report(float(t_s), float(total_s), float(tq[-1]) if n else None, seen["peak"])
-
-    run.advance(progress, should_stop)
-    return (run.result(), run.st.b) if with_model else run.result()
-
-
-def _pool_case(key: str, args, stop_event, progress_queue):
-    """A case in a pool worker: None (not run) if its caller was stopped while it waited."""
-    if stop_event.is_set():
-        return None
-    report = None if progress_queue is None else lambda *p: progress_queue.put((key, *p))
-    return _simulate(args, _PolledStop(stop_event, POOL_POLL_S), report)
-
-
-def run_many(scenarios: dict[str, Scenario], jobs: int = 1, duration_s: float | None = None,
-             scheduler: str | None = None, should_stop=None, on_done=None, progress=None,
-             pool: CasePool | None = None, models: dict | None = None) -> dict[str, Result]:
-    """Simulate each named scenario; identical scenarios run once.
-
-    ``jobs > 1`` runs them in a :class:`quiltroll.pool.CasePool` of that many workers (the
-    platform's default start method) made for this call; ``pool`` runs them in that pool instead,
-    shared with other callers (``jobs`` is then ignored). Either way this call has at most one case
-    per worker queued or running, and hands out the next as one ends, so the cases of callers sharing
-    a pool take turns. ``scheduler`` (a Dask scheduler address, ``tcp://host:8786``) runs them on
-    that Dask cluster instead (``pip install distributed``; the workers need quiltroll installed).
-    Results are identical to a serial run either way (MuJoCo is deterministic).
-
-    ``should_stop()`` turning true (a :class:`quiltroll.interrupt.StopRequest`) stops this call's
-    running cases at their next record (``stop_reason = "interrupted"``) and starts no more (a
-    case waiting in a shared pool's queue never starts): the returned dict then holds only the
-    cases that ran (not on Dask). Other callers of a shared pool go on.
-
-    ``on_done(names, result, n_done, n_cases)`` is called as each case ends (the names sharing
-    that scenario; on Dask once all have ended), and ``progress(p)`` (a :class:`CaseProgress`)
-    about every simulated half second of each running case (not on Dask): a study's progress.
-    Both are called in the caller's thread.
-
-    ``models``, a dict, receives each case's built model (name -> :class:`quiltroll.model.Built`,
-    from the worker that ran it, without its MjSpec): a study draws its pictures with it instead of
-    building the model again.
-    """
-    unique: dict[str, Scenario] = {}
-    key_of: dict[str, str] = {}
-    for name, sc in scenarios.items():
-        key = sc.dumps()
-        key_of[name] = key
-        unique.setdefault(key, sc)
-    keys = list(unique)
-    work = {k: (unique[k], duration_s, models is not None) for k in keys}
-    names_of = {k: [n for n in scenarios if key_of[n] == k] for k in keys}
-    by_key: dict[str, Result] = {}
-    built_of: dict = {}
-
-    def finished(k: str, got) -> None:
-        res = got
-        if models is not None:
-            res, built_of[k] = got
-        by_key[k] = res
-        if on_done is not None:
-            on_done(names_of[k], res, len(by_key), len(keys))
-
-    def reporter(k: str):
-        if progress is None:
-            return None
-        return lambda *p: progress(CaseProgress(names_of[k], keys.index(k) + 1, len(keys), *p))
-
-    if scheduler is not None:
-        got = _run_on_dask(scheduler, list(work.values()), should_stop)
-        for k, r in zip(keys, got):
-            if r is not None:
-                finished(k, r)
-    elif pool is None and (jobs <= 1 or len(work) == 1):
-        for k in keys:
-            if should_stop is not None and should_stop():
-                break
-            finished(k, _simulate(work[k], should_stop, reporter(k)))
-    elif pool is None:
-        with CasePool(min(jobs, len(work))) as own:
-            _run_in_pool(own, work, should_stop, finished, reporter)
-    else:
-        _run_in_pool(pool, work, should_stop, finished, reporter)
-    if models is not None:
-        models.update({name: built_of[key_of[name]] for name in scenarios if key_of[name] in built_of})
-    return {name: by_key[key_of[name]] for name in scenarios if key_of[name] in by_key}
-
-
-def _run_in_pool(pool: CasePool, work: dict, should_stop, finished, reporter) -> None:
-    """:func:`run_many`'s cases ``work`` (key -> arguments) in ``pool``, at most one per worker at a
-    time; its wait loop wakes every 0.2 s to pass on progress and look at ``should_stop``."""
-    stop_event = pool.event()
-    reports = {k: reporter(k) for k in work}
-    updates = pool.queue() if any(reports.values()) else None
-    queued, running, stopped = list(work), {}, False
-    try:
-        while queued or running:
-            stopped = stopped or (should_stop is not None and should_stop())
-            if stopped:
-                stop_event.set()  # the running cases stop at their next record
-                for f in running:
-                    f.cancel()  # succeeds for a case still waiting in the pool's queue
-            # hand out a case only when a worker is free: a stop then starts none of the rest
-            while queued and len(running) < pool.workers and not stopped:
-                k = queued.pop(0)
-                running[pool.submit(_pool_case, k, work[k], stop_event, updates)] = k
-            if not running:
-                break
-            done, _ = wait(running, timeout=0.2, return_when=FIRST_COMPLETED)
-            while updates is not None and not updates.empty():  # a case's last report comes before its end
-                k, *p = updates.get()
-                reports[k](*p)
-            for f in done:
-                k = running.pop(f)
-                res = None if f.cancelled() else f.result()
-                if res is not None:
-                    finished(k, res)
-    except BaseException:
-        stop_event.set()  # a case failed (or the caller was interrupted): stop this call's other cases
-        raise
-
-
-def workers(jobs: int, pool: CasePool | None) -> int:
-    """How many workers :func:`run_many` gives the cases (for a study's report; 1: serial)."""
-    return pool.workers if pool is not None else max(jobs, 1)
-
-
-def cut_short(scenarios: dict[str, Scenario], results: dict[str, Result]) -> tuple[list[str], list[str]]:
-    """Cases ``interrupted`` while running, and cases never run."""
-    stopped = [n for n, r in results.items() if r.summary["stop_reason"] == "interrupted"]
-    return stopped, [n for n in scenarios if n not in results]
-
-
-class _PolledStop:
-    """A case's ``should_stop``: ``is_set()`` of an event in another process (a manager's, or a Dask
-    cluster's), read at most every ``every_s`` of wall time (each read is a round trip)."""
-
-    def __init__(self, event, every_s: float):
-        self.event, self.every_s = event, every_s
-        self.last = 0.0
-        self.set = False
-
-    def __call__(self) -> bool:
-        now = time.monotonic()
-        if not self.set and now - self.last >= self.every_s:
-            self.last = now
-            self.set = self.event.is_set()
-        return self.set
-
-
-def _simulate_on_dask(args, stop_name: str) -> Result | None:
-    """A Dask task: None (not run) if the study was stopped before it started."""
-    from distributed import Event
-
-    event = Event(stop_name)
-    if event.is_set():
-        return None
-    return _simulate(args, _PolledStop(event, DASK_POLL_S))
-
-
-def _run_on_dask(address: str, work: list, should_stop=None) -> list[Result | None]:
-    """Each case as a task on the Dask cluster at ``address``. On ``should_stop()`` a cluster-wide
-    event stops the running tasks at their next record; the tasks not started return None."""
-    try:
-        from distributed import Client, Event, wait as dask_wait
-    except ImportError:
-        raise ScenarioError("--scheduler", "needs Dask's distributed package: pip install distributed") from None
-    try:
-        client = Client(address, timeout="10s")
-    except (OSError, TimeoutError) as exc:
-        raise ScenarioError("--scheduler", f"cannot connect to the Dask scheduler at {address}: {exc}") from None
-    with client:
-        name = f"quiltroll-stop-{uuid.uuid4().hex}"
-        stop = Event(name, client=client)
-        futures = [client.submit(_simulate_on_dask, w, name, pure=False) for w in work]
-        while not all(f.done() for f in futures):
-            try:
-                dask_wait(futures, timeout=0.2, return_when="FIRST_COMPLETED")
-            except TimeoutError:
-                pass
-            if should_stop is not None and should_stop() and not stop.is_set():
-                stop.set()
-        return client.gather(futures)
 
 
 def smoothed(ch: dict, window_s: float = SMOOTH_S) -> np.ndarray:
@@ -311,22 +70,11 @@ def case_row(name: str, res: Result, start_s: float = 3.0) -> dict:
 
 
 def _save_case(out: Path, name: str, sc: Scenario, res: Result, built=None) -> Path:
-    """A case's outputs, with its side view and a rendered end-state snapshot (when OpenGL works),
-    drawn with ``built`` (the case's model, :func:`run_many`'s ``models``) or a model built anew."""
-    from quiltroll import render
-
-    d = res.save(out / name)
-    plots.save(plots.torque_figure(res.channels, title=name, theory=theory.theory_curve(sc)), d / "torque.png")
-    if res.states and len(res.channels["t_s"]):
-        rep = render.Replay.from_result(sc, res, built)
-        times = (rep.t_s[0], 0.5 * (rep.t_s[0] + rep.t_s[-1]), rep.t_s[-1])
-        plots.save(render.side_view_figure(rep, times), d / "sideview.png")
-        try:
-            render.snapshots(rep, [rep.t_s[-1]], d / "snapshots", width=480, height=360)
-        except Exception as exc:  # no OpenGL here: the side view stands in, and the user is told why
-            warnings.warn(f"{name}: no rendered snapshot ({type(exc).__name__}: {exc}); the side view stands in",
-                          stacklevel=2)
-    return d
+    """A case's run folder, with its side view and a rendered end-state snapshot (when OpenGL
+    works), drawn with ``built`` (the case's model, :func:`quiltroll.sweep.run_many`'s ``models``)."""
+    for w in runfolder.write(out / name, sc, res, built, title=name, snapshots=1):
+        warnings.warn(f"{name}: {w}", stacklevel=2)
+    return out / name
 
 
 def _pictures(results: dict, out: Path) -> str:
@@ -360,7 +108,7 @@ def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float
            pool: CasePool | None = None) -> StudyResult:
     """The paper's Table 2: four working conditions (overlays on ``base``), Fig. 9, findings, report.
 
-    The cases run as :func:`run_many` runs them (``jobs``, ``pool``, ``scheduler``, ``on_done``,
+    The cases run as :func:`quiltroll.sweep.run_many` runs them (``jobs``, ``pool``, ``scheduler``, ``on_done``,
     ``progress``). Cut short by ``should_stop``, it reports the cases it has; a finding needs both
     of its cases run to the end."""
     wall0 = time.perf_counter()
@@ -368,9 +116,9 @@ def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float
     out.mkdir(parents=True, exist_ok=True)
     scenarios = {name: base.replace(**overlay) for name, overlay in TABLE2.items()}
     models: dict = {}
-    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
+    results = sweep.run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
                        on_done=on_done, progress=progress, pool=pool, models=models)
-    stopped, not_run = cut_short(scenarios, results)
+    stopped, not_run = sweep.cut_short(scenarios, results)
     rows = []
     for name, res in results.items():
         _save_case(out, name, scenarios[name], res, models[name])
@@ -387,17 +135,10 @@ def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float
                out / "fig9_overlay.png")
     findings = _table2_findings(table, set(stopped) | set(not_run))
     wall = time.perf_counter() - wall0
-    path = _table2_report(out, base, scenarios, results, table, findings, workers(jobs, pool), wall, stopped,
+    path = _table2_report(out, base, scenarios, results, table, findings, sweep.workers(jobs, pool), wall, stopped,
                           not_run)
     return StudyResult(results=results, table=table, findings=findings, report_path=path, wall_s=wall,
                        interrupted=stopped, not_run=not_run)
-
-
-def _cut_short_text(stopped, not_run) -> str:
-    """A sentence naming the cases a stop request cut short (empty if none)."""
-    parts = ([f"interrupted while running: {', '.join(stopped)}"] if stopped else []) + (
-        [f"not run: {', '.join(not_run)}"] if not_run else [])
-    return f" **The study was stopped** ({'; '.join(parts)}); its figures cover what ran." if parts else ""
 
 
 def _table2_findings(table: pd.DataFrame, incomplete: set[str] = frozenset()) -> list[dict]:
@@ -462,7 +203,7 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall, s
     sections = [
         ("Summary", f"Four working conditions of Table 2 on the base scenario (resolved below), {jobs} worker(s), "
                     f"wall time {wall:.0f} s. Cases 1 and 3 are the same condition and ran once."
-                    + _cut_short_text(stopped, not_run) + "\n\n" + report.md_table(rows, cols)
+                    + sweep.cut_short_text(stopped, not_run) + "\n\n" + report.md_table(rows, cols)
                     + f"\n\nSmoothed peak: centred {SMOOTH_S:.0f} s moving mean of the drive torque."),
         ("The paper's findings", report.md_table(findings, fcols) + "\n\n" + where + "\n\n" + differs),
         ("Load curves (Fig. 9)", "![overlay](fig9_overlay.png)\n\n" + figs),
@@ -475,11 +216,14 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall, s
 
 def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35, 70, 140),
                 timesteps: tuple[float | str, ...] = ("auto", 0.001), gradings: tuple[str, ...] = ("uniform", "roll"),
-                jobs: int = 1, duration_s: float | None = None, scheduler: str | None = None,
+                columns: int = 1, jobs: int = 1, duration_s: float | None = None, scheduler: str | None = None,
                 should_stop=None, on_done=None, progress=None, pool: CasePool | None = None) -> StudyResult:
     """The base scenario at each row grading x rows x time step; how peak and mean torque converge.
 
-    The cases run as :func:`run_many` runs them; cut short by ``should_stop``, it reports the
+    ``columns``: 1 (the default) is one column of full width, exact for a quilt uniform across the
+    width; more is the full grid of them. Every case is checked before any runs.
+
+    The cases run as :func:`quiltroll.sweep.run_many` runs them; cut short by ``should_stop``, it reports the
     cases it has.
 
     ``*_change`` columns compare each case with the next coarser one of the same grading and time
@@ -488,17 +232,19 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
     run used (``dt_ms``): the automatic step moves with the rows where there are bushings.
     """
     wall0 = time.perf_counter()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     asked = {dt: "auto" if dt == "auto" else f"{float(dt):g}" for dt in timesteps}  # as --dt gives it
     cases = {f"{g}_rows{r:03d}_dt{'auto' if dt == 'auto' else f'{float(dt) * 1e3:g}ms'}": (g, r, dt)
              for g in gradings for r in rows for dt in timesteps}
+    # columns > 1: the full grid of them (grid = "auto" would build one column of full width)
+    base = base.replace(quilt={"columns": columns} | ({"grid": "full"} if columns > 1 else {}))
     scenarios = {name: base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
                  for name, (g, r, dt) in cases.items()}
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
     models: dict = {}
-    results = run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
+    results = sweep.run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
                        on_done=on_done, progress=progress, pool=pool, models=models)
-    stopped, not_run = cut_short(scenarios, results)
+    stopped, not_run = sweep.cut_short(scenarios, results)
     table_rows = []
     for name, res in results.items():
         _save_case(out, name, scenarios[name], res, models[name])
@@ -541,9 +287,9 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
                          for g, w in worst.items() if w is not None and np.isfinite(w))
               + " Choose the discretisation where the next refinement changes them by less than your tolerance.")
     sections = [
-        ("Summary", f"Base scenario resolved below; {len(results)} runs on {workers(jobs, pool)} worker(s), "
+        ("Summary", f"Base scenario resolved below; {len(results)} runs on {sweep.workers(jobs, pool)} worker(s), "
                     f"wall {wall:.0f} s."
-                    + _cut_short_text(stopped, not_run) + "\n\n"
+                    + sweep.cut_short_text(stopped, not_run) + "\n\n"
                     + report.md_table(table.to_dict("records"), cols) + "\n\n" + advice),
         ("Figures", "![convergence](convergence.png)\n\n![curves](curves.png)"),
         ("Roll-up pictures", _pictures({n: results[n] for n in table["case"]}, out)),

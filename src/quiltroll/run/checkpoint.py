@@ -10,10 +10,10 @@ them and :func:`load` refuses one from other versions.
 
 from __future__ import annotations
 
-import os
 import pickle
 from pathlib import Path
 
+from quiltroll import atomic
 from quiltroll.errors import ScenarioError
 from quiltroll.provenance import versions
 
@@ -49,13 +49,9 @@ class Checkpointer:
         record, which :meth:`final` then keeps)."""
         self._off_grid = off_grid
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = self.path.with_name(self.path.name + ".tmp")
-        with open(tmp, "wb") as f:
+        with atomic.replacing(self.path) as tmp, open(tmp, "wb") as f:
             pickle.dump({"versions": versions(), "run": run, "every_s": self.every_s}, f,
                         protocol=pickle.HIGHEST_PROTOCOL)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, self.path)
         self.saved_at_s = float(run.st.d.time)
 
 

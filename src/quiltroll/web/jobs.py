@@ -5,14 +5,14 @@ Every job, whichever tab or user started it, goes into the same :class:`JobQueue
 --jobs``), so a second job waits in the pool's queue rather than overload the machine. A job
 writes an ordinary run folder under ``--runs``:
 
-- a run is one call in the pool through ``quiltroll run``'s own code (:func:`quiltroll.cli._run`),
+- a run is one call in the pool through :func:`quiltroll.runfolder.run`, as ``quiltroll run``'s,
   so its folder (timeseries, summary, figures, report, states, snapshots) is the CLI's, and
   reports the records so far about every simulated half second (simulated time, torque so far);
 - a study (``convergence``, ``table2``) or a sizing (``size``) runs its driver in a thread of the
   server, which calls :mod:`quiltroll.studies` / :mod:`quiltroll.sizing_study` with the shared
   pool: its cases queue in the pool with other jobs (at most one per worker at a time, so jobs
   take turns), and each running case reports its number, name, simulated time and torque so far
-  (:class:`quiltroll.studies.CaseProgress`); the driver writes the study's tables and report.
+  (:class:`quiltroll.sweep.CaseProgress`); the driver writes the study's tables and report.
 
 Cancel sets the job's stop event: the engine stops at its next record and the job writes its
 results so far with ``stop_reason = "interrupted"``, as after Ctrl-C on the command line; a case
@@ -21,7 +21,6 @@ or run still waiting in the pool never starts. Other jobs go on. No UI here.
 
 from __future__ import annotations
 
-import argparse
 import json
 import queue
 import threading
@@ -110,9 +109,6 @@ class Job:
 class _EventStop:
     """``should_stop`` and stop request of a job: its cancel event (no signal behind it)."""
 
-    requested = None
-    exit_code = 0
-
     def __init__(self, event):
         self.event = event
 
@@ -132,7 +128,7 @@ def _work(job_id: str, kind: str, folder: str, duration_s: float | None, updates
 
         render.video(render.Replay.from_dir(out), out / ANIMATION, fps=5.0, width=480, height=360, view="side")
         return {"status": "done"}
-    from quiltroll import cli
+    from quiltroll import runfolder, scenario_io
 
     sent = [0]
 
@@ -143,19 +139,19 @@ def _work(job_id: str, kind: str, folder: str, duration_s: float | None, updates
                      [float(v) for v in rows["torque_Nm"][i:n]]))
         sent[0] = n
 
-    args = argparse.Namespace(scenario=str(out / INPUT), out=str(out), duration=duration_s, quiet=True,
-                              checkpoint_every=None, resume=None)
-    code = cli._run(args, stop, on_progress)
-    summary = json.loads((out / "summary.json").read_text())
-    return {"status": "cancelled" if summary["stop_reason"] == "interrupted" else "done", "code": code,
-            "stop_reason": summary["stop_reason"]}
+    # no grid-error companion: it would be a process beside the shared pool's workers
+    done = runfolder.run(scenario_io.load(out / INPUT), out, duration_s=duration_s, should_stop=stop,
+                         on_progress=on_progress, with_grid_error=False)
+    s = done.result.summary
+    return {"status": "cancelled" if s["stop_reason"] == "interrupted" else "done", "code": 0 if s["stable"] else 1,
+            "stop_reason": s["stop_reason"]}
 
 
 def _drive_study(job: Job, folder: Path, duration_s, options: dict, stop, pool: CasePool) -> dict:
     """A study's driver, in a thread of the server: its cases go into ``pool``; it updates ``job``."""
-    from quiltroll import conditions, scenario_io, sizing_study, studies
+    from quiltroll import scenario_io, sizing_study, studies, sweep
 
-    def progress(p: studies.CaseProgress) -> None:
+    def progress(p: sweep.CaseProgress) -> None:
         if job.started is None:
             job.started, job.status = time.time(), "running"
         job.case, job.n_cases, job.case_name = p.case, p.n_cases, ", ".join(p.names)
@@ -174,7 +170,7 @@ def _drive_study(job: Job, folder: Path, duration_s, options: dict, stop, pool: 
         rows = tuple(int(r) for r in options.get("rows", (35, 70, 140)))
         res = studies.convergence(folder, base, rows=rows, timesteps=("auto",), gradings=("uniform", "roll"), **run)
     elif job.kind == "size":
-        res = sizing_study.size(folder, base, conds or list(conditions.DEFAULTS.values()), **run)
+        res = sizing_study.size(folder, base, sizing_study.chosen(conds), **run)
     else:
         raise ValueError(f"unknown job kind {job.kind!r}")
     if not res.results:
