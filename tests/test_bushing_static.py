@@ -81,7 +81,7 @@ def test_static_load_deflects_each_component_by_f_over_k(material, half_step):
         q = _settle(model, bushing, dt, component, load)
         # the fixed fragment's axes are the world's: the loaded coordinate is q[component]
         expected = load / bushing.k[0, component]
-        assert q[component] == pytest.approx(expected, rel=0.05), (material, dt, component)
+        assert q[component] == pytest.approx(expected, rel=1e-3), (material, dt, component)
 
 
 def _chain(n_bodies: int, k_axial: float, mass: float):

@@ -26,10 +26,11 @@ def test_overlays_by_hand(default_scenario):
 
 
 @pytest.mark.parametrize("table, where", [
-    ({"kind": "snow", "snow_depth_m": -0.1}, "conditions.c.snow_depth_m: must be a number in [0, 2]"),
-    ({"kind": "wet", "water_uptake": 6}, "conditions.c.water_uptake: must be a number in [0, 5]"),
+    ({"kind": "snow", "snow_depth_m": -0.1}, "conditions.c.snow_depth_m: must be in [0.0, 2.0] m"),
+    ({"kind": "wet", "water_uptake": 6}, "conditions.c.water_uptake: must be in [0.0, 5.0]"),
     ({"kind": "hail"}, "conditions.c.kind: must be one of 'dry', 'wet', 'snow', 'icy'"),
-    ({"kind": "icy", "friction_roof": float("nan")}, "conditions.c.friction_roof: must be a number"),
+    ({"kind": "icy", "friction_roof": float("nan")}, "conditions.c.friction_roof: must be in [0.0, 5.0]"),
+    ({"kind": "icy", "friction_roof": "x"}, "conditions.c.friction_roof: must be a number"),
     ({"kind": "dry", "depth": 1}, "conditions.c.depth: unknown key"),
 ])
 def test_bad_conditions_name_the_field(table, where):
@@ -38,19 +39,25 @@ def test_bad_conditions_name_the_field(table, where):
     assert str(exc.value).startswith(where)
 
 
-def test_wet_and_snow_load_the_drive_more_than_dry():
+def test_the_snows_extra_torque_is_the_semi_analytic_rolls():
     """The same 1:5 greenhouse, Table 2 case 4 (the quilt on the roof, so the roll climbs from the
-    start), 25 s of the reduced model: the mean drive torque after the ramp is larger wet (twice
-    the mass, more friction on the film) and under snow (4.3 times the mass) than dry, and the
-    load under snow, wound in with the quilt, exceeds the wet one."""
+    start), 12 s of the reduced model, dry and under the default snow (0.1 m of 100 kg/m^3, half
+    carried: 5 kg/m^2 more on the 1.5). The extra mean drive torque after the ramp is what the
+    semi-analytic roll (:mod:`quiltroll.roll_model`, a second method: no MuJoCo) gives for the extra
+    load on the same records, within 10 % (measured: 3 %); Eq. 13's extra, without the quilt's
+    pickup, is 30 % short of both. A load the model's fragments carried twice, or not at all, is
+    off by 100 %."""
     base = scenario_io.default().replace(quilt={"grid": "reduced", "length_m": 2.0}, greenhouse={"apron_m": 0.0})
     means = {}
-    for kind in ("dry", "wet", "snow"):
-        res = engine.simulate(conditions.apply(base, conditions.DEFAULTS[kind]), duration_s=25.0)
+    for kind in ("dry", "snow"):
+        res = engine.simulate(conditions.apply(base, conditions.DEFAULTS[kind]), duration_s=12.0)
         assert res.summary["stable"], kind
-        means[kind] = res.summary["mean_torque_Nm"]
-    assert means["wet"] > means["dry"] and means["snow"] > means["dry"]
-    assert means["snow"] > means["wet"]
+        ch = res.channels
+        on = ch["t_s"] > 2.0
+        means[kind] = (ch["torque_Nm"][on].mean(), ch["roll_model_torque_Nm"][on].mean())
+    extra_sim = means["snow"][0] - means["dry"][0]
+    extra_model = means["snow"][1] - means["dry"][1]
+    assert extra_sim == pytest.approx(extra_model, rel=0.10)
 
 
 def test_deep_snow_is_carried_as_an_added_load_not_a_density(default_scenario):

@@ -11,13 +11,16 @@ one record or none, figures, report -- runs too), and scenarios that load are bu
 on grids of at most 6 x 3 fragments.
 """
 
+import json
+import math
 import os
 
+import numpy as np
 import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
 import tomli_w  # noqa: E402
-from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import HealthCheck, example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from quiltroll import cli, engine, presets, scenario_io  # noqa: E402
@@ -64,12 +67,22 @@ def _dump(overlay: dict) -> str:
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(overlays())
 def test_fuzzed_scenarios_load_or_are_refused(tmp_path_factory, overlay):
+    """A scenario that loads holds every value the file gave (an int where a float is asked, as a
+    float) and survives a save and reload unchanged; one refused says why in one line."""
     path = tmp_path_factory.mktemp("sc") / "s.toml"
     path.write_text(_dump(overlay))
     try:
-        scenario_io.load(path)
+        sc = scenario_io.load(path)
     except ScenarioError as exc:
         assert "\n" not in str(exc) and str(exc)
+        return
+    got = sc.to_dict()
+    for sec, table in overlay.items():
+        for key, value in table.items():
+            assert got[sec][key] == value and type(got[sec][key]) in (type(value), float), (sec, key)
+    again = path.with_name("again.toml")
+    again.write_text(sc.dumps())
+    assert scenario_io.load(again).to_dict() == got
 
 
 @settings(max_examples=150, deadline=None)
@@ -101,11 +114,18 @@ def perturbed(draw):
     return changes
 
 
+# a step ten times too long for the bushings: the first record is 31 mm deep in the roof
+BLOWS_UP = {"quilt": {"rows": 4, "columns": 2, "grid": "full"}, "numerics": {"timestep_s": 0.05}}
+
+
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(perturbed())
+@example(BLOWS_UP)
 def test_scenarios_that_load_also_build_and_step(changes):
-    """Legal but odd values: either refused, or built and stepped 20 steps to a stop reason (a run
-    may diverge, and then says so)."""
+    """Legal but odd values: either refused, or built and stepped 20 steps to a stop reason. A
+    run that does not say it diverged has only finite records, none deeper in a contact than the
+    scenario's limit: the divergence check misses nothing it should see. One that says so kept
+    its records up to then."""
     try:
         sc = scenario_io.load(None, changes)
     except ScenarioError:
@@ -116,7 +136,12 @@ def test_scenarios_that_load_also_build_and_step(changes):
     res = run.result()
     reason = res.summary["stop_reason"]
     assert reason in ("duration", "wound", "released") or reason.startswith("diverged: ")
-    assert res.summary["stable"] == (not reason.startswith("diverged"))
+    ch = res.channels
+    if reason.startswith("diverged: "):
+        assert len(ch["t_s"]) >= 1
+        return
+    assert all(np.all(np.isfinite(v)) for v in ch.values())
+    assert np.all(ch["max_penetration_m"] <= sc.max_penetration_m)
 
 
 csv_cells = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr), st.integers(-5, 5).map(str),
@@ -140,7 +165,8 @@ def short_run(tmp_path_factory):
 
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(current_logs())
-def test_fuzzed_current_logs_validate_or_are_refused(tmp_path_factory, short_run, text):
+@example("t_s,left_A\n0,1.0\n0.5,1.2\n1.0,1.1\n")
+def test_fuzzed_current_logs_validate_or_are_refused(tmp_path_factory, short_run, capsys, text):
     d = tmp_path_factory.mktemp("val")
     (d / "log.csv").write_text(text)
     try:
@@ -148,7 +174,15 @@ def test_fuzzed_current_logs_validate_or_are_refused(tmp_path_factory, short_run
                          "--out", str(d / "out")])
     except SystemExit as exc:  # argparse
         code = exc.code
-    assert code in (0, 1, 2)
+    assert code in (0, 2)
+    err = capsys.readouterr().err
+    if code == 2:  # refused: one line, naming the log
+        assert len(err.strip().splitlines()) == 1 and str(d / "log.csv") in err
+        assert not (d / "out").exists()
+        return
+    # validated: every measure a finite number, of a log with at least two finite points
+    metrics = json.loads((d / "out" / "validation.json").read_text())["mean"]
+    assert metrics and all(math.isfinite(v) for v in metrics.values())
 
 
 OPTION_VALUES = st.one_of(st.sampled_from(["0", "-1", "nan", "inf", "1e9", "0.02", "1", "3", "auto", "x", "", "dry,wet",

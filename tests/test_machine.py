@@ -4,6 +4,7 @@ import math
 
 import mujoco
 import numpy as np
+import pandas as pd
 import pytest
 
 from quiltroll import engine, machine, scenario_io, theory
@@ -54,31 +55,72 @@ def test_gear_motor_torque_as_the_simulation_applies_it(speed, torque):
         assert sign * d.actuator_force[act] == pytest.approx(torque, abs=1e-3)
 
 
-def test_current_channel_is_what_validation_converts_back(equal_motors):
-    """The double layout's current channels (engine: I = I0 + |T| / K) and validation's torque from
-    a current (T = K (I - I0)) invert each other, with the scenario's K = 20 N m/A, I0 = 0.25 A;
-    by hand, 7.5 N m draws 0.25 + 7.5 / 20 = 0.625 A."""
-    from quiltroll.validation import MotorConstants
+def test_the_runs_own_current_log_validates_against_it_exactly(equal_motors, tmp_path):
+    """The double layout's current channels, written out as a measured log (``left_A, right_A``)
+    and read back by ``quiltroll validate``'s own path (read, convert per motor with the scenario's
+    K = 20 N m/A and I0 = 0.25 A, sum the motors, align, compare), give back the run's drive torque
+    (its ``torque_Nm``) at shift 0, but where a motor brakes. By hand,
+    7.5 N m on one motor draws 0.25 + 7.5 / 20 = 0.625 A."""
+    from quiltroll.validation import MotorConstants, read_measured, validate
 
     sc = _double()
     motor = MotorConstants(sc.motor.torque_constant_Nm_A, sc.motor.no_load_current_A)
     assert motor.torque_Nm(0.625) == pytest.approx(7.5)
     ch = equal_motors.channels
-    for side in ("left", "right"):
-        assert np.all(ch[f"current_{side}_A"] >= 0.25)
-        np.testing.assert_allclose(motor.torque_Nm(ch[f"current_{side}_A"]), np.abs(ch[f"torque_{side}_Nm"]),
-                                   rtol=1e-12, atol=1e-12)
+    log = tmp_path / "log.csv"
+    pd.DataFrame({"t_s": ch["t_s"], "left_A": ch["current_left_A"], "right_A": ch["current_right_A"]}).to_csv(
+        log, index=False, float_format="%.17g")
+    v = validate(read_measured(log), motor, equal_motors.to_pandas(), sc, max_shift_s=1.0)
+    assert [abs(x) < 1e-9 for x in v.shifts_s.values()] == [True]
+    # a current is a magnitude: where a motor brakes (a few records of the start-up), the log reads
+    # its torque as driving, so the error there is twice the braking torque, and 0 elsewhere
+    left, right = ch["torque_left_Nm"], ch["torque_right_Nm"]
+    braking = 2.0 * (np.maximum(-left, 0.0) + np.maximum(-right, 0.0))
+    assert braking.max() > 0.1
+    assert v.mean_metrics["max_abs_err_Nm"] == pytest.approx(braking.max(), abs=1e-9)
 
 
-def test_sync_controller_sign_limit_and_antiwindup():
-    c = machine.SyncController(kp_per_m=2.0, ki_per_m_s=0.5, max_correction=0.1)
-    # left leads by 1 cm: slow the left (positive correction), P + I by hand
-    assert c.update(0.01, 0.1) == pytest.approx(2.0 * 0.01 + 0.5 * 0.001)
-    # a large deviation saturates, and the integral does not wind up meanwhile
-    before = c.integral_m_s
-    assert c.update(1.0, 0.1) == pytest.approx(0.1)
-    assert c.integral_m_s == before
-    assert c.update(-0.01, 0.1) < 0
+def _closed_loop(controller, x0_m: float, drift_m_s: float, speed_m_s: float = 0.1, dt_s: float = 0.01,
+                 t_s: float = 200.0) -> tuple[list[float], list[float]]:
+    """The ends' deviation x under the controller: the leader drifts ahead at ``drift_m_s`` and a
+    correction c closes the gap at ``c speed_m_s`` (left ``x (1 - c/2)``, right ``x (1 + c/2)``)."""
+    x, xs, cs = x0_m, [], []
+    for _ in range(int(t_s / dt_s)):
+        c = controller.update(x, dt_s)
+        x += (drift_m_s - speed_m_s * c) * dt_s
+        xs.append(x)
+        cs.append(c)
+    return xs, cs
+
+
+def test_sync_controller_closes_the_loop_as_p_and_pi_control_do():
+    """Limit cases of the closed loop, none retyping the control law: proportional control alone
+    leaves the offset drift / (speed kp) = 0.002 / (0.1 x 2) = 10 mm; the integral removes it; a
+    correction sign that slowed the follower would run away."""
+    xs, _ = _closed_loop(machine.SyncController(kp_per_m=2.0, ki_per_m_s=0.0, max_correction=1.0), 0.0, 0.002)
+    assert xs[-1] == pytest.approx(0.010, rel=1e-6)
+    xs, _ = _closed_loop(machine.SyncController(kp_per_m=2.0, ki_per_m_s=0.5, max_correction=1.0), 0.0, 0.002)
+    assert abs(xs[-1]) < 1e-6
+
+
+def test_sync_controller_saturates_without_winding_up():
+    """From 20 cm apart the correction saturates at 0.1 for about 15 s. A PI whose integral kept
+    growing meanwhile (written out below, the second method) overshoots by 16 cm; the
+    controller's anti-windup must keep the overshoot under a quarter of that."""
+    xs, cs = _closed_loop(machine.SyncController(kp_per_m=2.0, ki_per_m_s=0.5, max_correction=0.1), 0.2, 0.0)
+    assert max(abs(c) for c in cs) == pytest.approx(0.1)
+    assert abs(xs[-1]) < 1e-6
+
+    class WindsUp:
+        integral = 0.0
+
+        def update(self, x, dt):
+            self.integral += x * dt
+            return min(max(2.0 * x + 0.5 * self.integral, -0.1), 0.1)
+
+    wound, _ = _closed_loop(WindsUp(), 0.2, 0.0)
+    assert -min(wound) > 0.1  # the windup is real on this loop
+    assert -min(xs) < 0.25 * -min(wound)
 
 
 def test_sync_controller_twist_limit_holds_only_a_correction_that_twists_further():

@@ -4,10 +4,11 @@ the layouts' relations by hand, and bad input."""
 import json
 import math
 
+import numpy as np
 import pandas as pd
 import pytest
 
-from quiltroll import cli, sizing
+from quiltroll import cli, scenario_io, sizing
 
 SMALL = """[quilt]
 length_m = 1.0
@@ -40,8 +41,8 @@ def test_size_writes_table_json_report_and_figures(sized):
 
 
 def test_layouts_and_motors_by_hand(sized):
-    t = pd.DataFrame(json.loads((sized / "sizing.json").read_text())["rows"])  # full precision
-    w = math.radians(16.8)
+    info = json.loads((sized / "sizing.json").read_text())
+    t = pd.DataFrame(info["rows"])  # full precision
     for cond, g in t.groupby("condition"):
         g = g.set_index("layout")
         # the design torque: the 1 s peak plus its change from the companion on half the 20 rows
@@ -59,12 +60,14 @@ def test_layouts_and_motors_by_hand(sized):
         # the roll's radius at the 1 s peak lies between the bare shaft's and the full roll's
         r_full = math.sqrt(0.033**2 + 0.015 * 1.0 / math.pi)  # Eq. 9: 1.0 m of a 1.5 cm quilt
         assert 0.033 <= g.loc["one_end", "peak_radius_m"] <= 1.05 * r_full
-        # each motor is the smallest rating that covers 1.5 x its torque at 0.5 efficiency
+        # each motor is sizing.select_motor's pick (tested by hand in test_sizing.py) for its torque at
+        # the speed and efficiency of the condition's own resolved scenario
+        sc = scenario_io.load(sized / cond / "scenario.toml")
         for lay, r in g.iterrows():
-            need = 1.5 * r["motor_torque_Nm"]
-            assert 0.5 * r["motor_kW"] * 1e3 / w >= need
-            smaller = [p for p in sizing.IEC_RATED_POWER_W if p < r["motor_kW"] * 1e3]
-            assert not smaller or 0.5 * max(smaller) / w < need
+            pick = sizing.select_motor(r["motor_torque_Nm"], math.radians(sc.drive.speed_deg_s), sc.motor.efficiency,
+                                       service_factor=info["service_factor"])
+            assert r["motor_kW"] == pytest.approx(pick.power_W / 1e3)
+            assert r["motor_rated_Nm"] == pytest.approx(pick.rated_torque_Nm)
         # the brake holds 1.5 x the larger of the steady release torque and the roll at rest
         # (no rolling resistance), shared by the motors
         held = max(g.loc["two_ends", "holding_Nm"], g.loc["two_ends", "static_holding_Nm"])
@@ -76,15 +79,26 @@ def test_layouts_and_motors_by_hand(sized):
     assert snow["peak_1s_Nm"] > dry["peak_1s_Nm"]
 
 
-def test_static_holding_is_the_weight_moment_of_the_full_roll_at_the_ridge(sized):
-    """At rest the brake holds G r sin(a) (no rolling resistance). By hand, the full roll: 16.08 kg
-    shaft + 3 m x (1 - 0.25) m x 1.5 kg/m^2 of quilt = 19.455 kg on r = sqrt(0.033^2 + 0.75 x
-    0.015/pi) = 0.0683 m, where the slope is at least the ridge's 10 deg; no roll on the path is
-    heavier or larger, and no slope on it reaches 40 deg."""
+def test_static_holding_is_the_largest_weight_moment_on_the_path_by_hand(sized):
+    """At rest the brake holds the weight moment G r sin(a) (no rolling resistance), at its largest
+    along the path. By hand on the arc roof: a circle from the foot to the ridge, 2 m wide and
+    1.5 m high, 10 deg at the ridge, has ``(cos 10 - cos a_f) / (sin a_f - sin 10) = 1.5 / 2``,
+    so a foot slope a_f = 63.74 deg, radius R = 2 / (sin a_f - sin 10) = 2.766 m, and its slope
+    grows by 1/R per metre down from the ridge. The roll's contact lies 1.0 - s below the ridge
+    after s of the 1.0 m quilt is wound (to s = 0.75: the 0.25 m stop margin); the roll weighs
+    16.08 kg + 3 m x 1.5 kg/m^2 x s and its radius is Eq. 9's sqrt(0.033^2 + 0.015 s / pi)."""
+    from scipy.optimize import brentq
+
     t = pd.DataFrame(json.loads((sized / "sizing.json").read_text())["rows"])
     static = t[t.condition == "dry"]["static_holding_Nm"].iloc[0]
-    w_r = 19.455 * 9.81 * math.sqrt(0.033**2 + 0.75 * 0.015 / math.pi)
-    assert w_r * math.sin(math.radians(10)) <= static <= w_r * math.sin(math.radians(40))
+    a0 = math.radians(10.0)
+    foot = brentq(lambda a: (math.cos(a0) - math.cos(a)) / (math.sin(a) - math.sin(a0)) - 0.75, 0.2, 1.5)
+    radius = 2.0 / (math.sin(foot) - math.sin(a0))
+    s = np.linspace(0.0, 0.75, 20001)
+    slope = a0 + (1.0 - s) / radius
+    moment = (16.08 + 3.0 * 1.5 * s) * 9.81 * np.sqrt(0.033**2 + 0.015 * s / math.pi) * np.sin(slope)
+    assert math.degrees(foot) == pytest.approx(63.74, abs=0.01)
+    assert static == pytest.approx(moment.max(), rel=2e-3)
     # and it is below the winding peak, which adds the rolling resistance
     assert static < t[t.condition == "dry"]["theory_peak_Nm"].iloc[0]
 

@@ -4,6 +4,7 @@ convergence studies."""
 import threading
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from quiltroll import scenario_io, studies, sweep
@@ -166,11 +167,10 @@ def test_table2_study_writes_cases_figures_table_and_report(tmp_path):
 
 
 def test_convergence_study_compares_gradings(tmp_path):
-    """Each case's change is against the next coarser case of its own grading: (1 + change of the
-    finer) x (1 + the coarser's deviation from the finest) = 1 for every measure (two columns
-    computed apart), the change equals the ratio of the two runs' own summaries (the results, not
-    the table), the coarsest case has nothing to change from, and the report quotes the largest
-    change of the last refinement."""
+    """Each case's change is against the next coarser case of its own grading, and its deviation
+    from the finest against the finest of its own: both equal the ratios of the two runs' own
+    summaries and records (the results, not the table); the coarsest case has nothing to change
+    from, and the report quotes the largest change of the last refinement."""
     import re
 
     base = _tiny()
@@ -190,11 +190,17 @@ def test_convergence_study_compares_gradings(tmp_path):
         assert (coarse["rows"], fine["rows"]) == (30, 40)
         for col in ("peak_Nm", "peak_1s_Nm", "smoothed_peak_Nm", "mean_Nm"):
             assert np.isnan(coarse[f"{col}_change"])
-            assert (1 + fine[f"{col}_change"]) * (1 + coarse[f"{col}_vs_finest"]) == pytest.approx(1.0, rel=1e-12)
-        s_c = st.results[f"{g}_rows030_dtauto"].summary
-        s_f = st.results[f"{g}_rows040_dtauto"].summary
-        assert fine["mean_Nm_change"] == pytest.approx(s_f["mean_torque_Nm"] / s_c["mean_torque_Nm"] - 1, rel=1e-12)
-        assert fine["peak_Nm_change"] == pytest.approx(s_f["max_torque_Nm"] / s_c["max_torque_Nm"] - 1, rel=1e-12)
+        r_c, r_f = st.results[f"{g}_rows030_dtauto"], st.results[f"{g}_rows040_dtauto"]
+        # the 1 s peak from the records: the largest centred mean over 1 s of records
+        n = round(1.0 / float(np.diff(r_c.channels["t_s"][:2])[0]))
+        one_s = {k: float(pd.Series(r.channels["torque_Nm"]).rolling(n, center=True, min_periods=1).mean().max())
+                 for k, r in (("c", r_c), ("f", r_f))}
+        for col, f_val, c_val in (("mean_Nm", r_f.summary["mean_torque_Nm"], r_c.summary["mean_torque_Nm"]),
+                                  ("peak_Nm", r_f.summary["max_torque_Nm"], r_c.summary["max_torque_Nm"]),
+                                  ("peak_1s_Nm", one_s["f"], one_s["c"])):
+            assert fine[f"{col}_change"] == pytest.approx(f_val / c_val - 1, rel=1e-9)
+            assert coarse[f"{col}_vs_finest"] == pytest.approx(c_val / f_val - 1, rel=1e-9)
+            assert fine[f"{col}_vs_finest"] == 0.0
         worst[g] = max(abs(fine[f"{c}_change"]) for c in ("peak_Nm", "peak_1s_Nm", "mean_Nm"))
     text = st.report_path.read_text()
     for g, w in worst.items():

@@ -5,12 +5,15 @@ from __future__ import annotations
 
 import io
 import json
+import math
+import re
 import time
 import zipfile
+from importlib import resources
 
 import pytest
 
-from quiltroll import scenario, scenario_io
+from quiltroll import presets, scenario, scenario_io
 from quiltroll.errors import ScenarioError
 from quiltroll.web import fields, jobs, runs, safety
 
@@ -53,7 +56,7 @@ def test_toml_upload_is_parsed_and_names_no_server_file():
                                   b'[conditions.soaked]\nkind = "wet"\nwater_uptake = 1.5\n')
     assert got == ({"quilt": {"thickness_m": 0.02}, "greenhouse": {}},
                    {"soaked": {"kind": "wet", "water_uptake": 1.5}})
-    with pytest.raises(ScenarioError, match="^conditions.soaked.water_uptake: must be a number in"):
+    with pytest.raises(ScenarioError, match="^conditions.soaked.water_uptake: must be in"):
         safety.read_toml_upload(b'[conditions.soaked]\nkind = "wet"\nwater_uptake = -1\n')
     with pytest.raises(ScenarioError, match="^scenario upload: malformed TOML: "):
         safety.read_toml_upload(b"[quilt\n")
@@ -128,16 +131,57 @@ def test_typed_text_is_read_as_toml_would_give_it():
     assert fields.check(spec, fields.parse_text(fields.to_text(0.015))) is None
 
 
-def test_help_and_allowed_values():
-    by = {s.name: s for s in fields.specs()}
-    assert by["quilt.thickness_m"].allowed == "[0.005, 0.5] m"
-    assert by["quilt.thickness_m"].note == "Table 2, case 1: thickness 1.5 cm"
-    assert by["greenhouse.ridge_slope_deg"].allowed == "[0, 90) deg"
-    assert by["quilt.rows"].allowed == 'an integer in [2, 2000] or "auto"'
-    assert by["greenhouse.profile"].allowed == "one of 'arc', 'points'"
-    # a note continued on the next, indented comment line
-    assert by["greenhouse.apron_m"].note.endswith("and its surplus lies there (docs/paper.md)")
-    assert sum(1 for s in by.values() if s.note) > 60
+def _inside_and_outside(allowed: str) -> tuple[list[float], list[float]]:
+    """Values the range text ``[lo, hi] unit`` (brackets: closed, parentheses: open) says are
+    allowed, and values it says are not, read from the text alone."""
+    m = re.match(r"(?:an integer in )?([\[(])(-inf|[-0-9.e+]+), (inf|[-0-9.e+]+)([\])])", allowed)
+    lb, lo, hi, rb = m.group(1), float(m.group(2)), float(m.group(3)), m.group(4)
+    integer = allowed.startswith("an integer")
+    step = 1.0 if integer else None
+
+    def nudge(x, up):
+        return x + (1 if up else -1) * (step or max(abs(x) * 1e-6, 1e-9))
+
+    inside, outside = [], []
+    if math.isfinite(lo):
+        (inside if lb == "[" else outside).append(lo)
+        outside.append(nudge(lo, False))
+        if not math.isfinite(hi) or nudge(lo, True) < hi:
+            inside.append(nudge(lo, True))
+    if math.isfinite(hi):
+        (inside if rb == "]" else outside).append(hi)
+        outside.append(nudge(hi, True))
+    return inside, outside
+
+
+def test_each_fields_allowed_text_is_what_the_loader_accepts():
+    """The form's range text, read as a person reads it, agrees with the loader: every value the
+    text admits at its bounds is accepted by ``scenario.check_field`` and every value it excludes
+    is refused; choice fields name exactly the values accepted; notes come from the preset's own
+    comment beside each key."""
+    preset = resources.files(presets).joinpath("paper_1to5.toml").read_text()
+    checked = 0
+    for spec in fields.specs():
+        if spec.kind in ("float", "int"):
+            inside, outside = _inside_and_outside(spec.allowed)
+            for v in inside:
+                scenario.check_field(spec.section, spec.key, int(v) if spec.kind == "int" else v)
+            for v in outside:
+                with pytest.raises(ScenarioError):
+                    scenario.check_field(spec.section, spec.key, int(v) if spec.kind == "int" else v)
+            checked += len(inside) + len(outside)
+            assert spec.unit == "-" or spec.allowed.removesuffix(' or "auto"').endswith(f" {spec.unit}"), spec.name
+        elif spec.kind == "choice":
+            named = re.findall(r"'([^']*)'", spec.allowed)
+            for v in named:
+                scenario.check_field(spec.section, spec.key, v)
+            with pytest.raises(ScenarioError):
+                scenario.check_field(spec.section, spec.key, "".join(named) + "x")
+        if spec.note:  # the note's first word stands on the key's own line, in its section of the preset
+            section = preset.split(f"[{spec.section}]")[1].split("\n[")[0]
+            line = next(x for x in section.splitlines() if re.match(rf"\s*{spec.key}\s*=", x))
+            assert spec.note.split()[0] in line.partition("#")[2], spec.name
+    assert checked > 150
 
 
 def test_templates_resolve():

@@ -15,11 +15,11 @@ density (which would also have to stay in range) nor to its thickness or stiffne
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 from quiltroll.errors import ScenarioError
 from quiltroll.scenario import Scenario
+from quiltroll.scenario_sections import _f, check_value
 
 KINDS = ("dry", "wet", "snow", "icy")
 
@@ -32,13 +32,13 @@ class Condition:
     ``friction_quilt`` [-] that replace the scenario's (None: keep them)."""
 
     name: str
-    water_uptake: float = 0.0
-    snow_depth_m: float = 0.0
-    snow_density_kg_m3: float = 100.0
-    snow_carried: float = 0.5
-    friction_roof: float | None = None
-    friction_shaft: float | None = None
-    friction_quilt: float | None = None
+    water_uptake: float = _f(0.0, 5.0, lo_open=False, default=0.0)
+    snow_depth_m: float = _f(0.0, 2.0, lo_open=False, unit="m", default=0.0)
+    snow_density_kg_m3: float = _f(0.0, 917.0, unit="kg/m^3", default=100.0)  # up to ice
+    snow_carried: float = _f(0.0, 1.0, lo_open=False, default=0.5)
+    friction_roof: float | None = _f(0.0, 5.0, lo_open=False, default=None)
+    friction_shaft: float | None = _f(0.0, 5.0, lo_open=False, default=None)
+    friction_quilt: float | None = _f(0.0, 5.0, lo_open=False, default=None)
 
 
 DEFAULTS: dict[str, Condition] = {
@@ -53,17 +53,6 @@ DEFAULTS: dict[str, Condition] = {
     "icy": Condition("icy", friction_roof=0.1),
 }
 
-_RANGES = {  # field -> (lo, hi, lo_open)
-    "water_uptake": (0.0, 5.0, False),
-    "snow_depth_m": (0.0, 2.0, False),
-    "snow_density_kg_m3": (0.0, 917.0, True),  # up to ice
-    "snow_carried": (0.0, 1.0, False),
-    "friction_roof": (0.0, 5.0, False),
-    "friction_shaft": (0.0, 5.0, False),
-    "friction_quilt": (0.0, 5.0, False),
-}
-
-
 def from_table(name: str, table: dict) -> Condition:
     """A condition from a TOML table ``[conditions.NAME]``: ``kind`` (default: NAME if it is a kind)
     picks the defaults, the other keys overlay them. Bad keys or values raise ScenarioError naming
@@ -74,19 +63,14 @@ def from_table(name: str, table: dict) -> Condition:
     kind = table.get("kind", name if name in KINDS else None)
     if kind not in KINDS:
         raise ScenarioError(f"{where}.kind", f"must be one of {', '.join(map(repr, KINDS))}; got {kind!r}")
+    keys = {f.name: f.metadata for f in dataclasses.fields(Condition) if f.name != "name"}
     values = {}
     for key, value in table.items():
         if key == "kind":
             continue
-        if key not in _RANGES:
-            raise ScenarioError(f"{where}.{key}", f"unknown key; allowed: kind, {', '.join(_RANGES)}")
-        lo, hi, lo_open = _RANGES[key]
-        ok = (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-              and (value > lo if lo_open else value >= lo) and value <= hi)
-        if not ok:
-            rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}]"
-            raise ScenarioError(f"{where}.{key}", f"must be a number in {rng}; got {value!r}")
-        values[key] = float(value)
+        if key not in keys:
+            raise ScenarioError(f"{where}.{key}", f"unknown key; allowed: kind, {', '.join(keys)}")
+        values[key] = check_value(f"{where}.{key}", keys[key], value)  # as a scenario's fields are checked
     return dataclasses.replace(DEFAULTS[kind], name=name, **values)
 
 

@@ -19,7 +19,7 @@ import tomli_w
 from quiltroll import grading
 from quiltroll.errors import ScenarioError
 from quiltroll.scenario_sections import (  # noqa: F401 -- the sections, re-exported
-    AUTO, MAX_FRAGMENTS, MIN_ROW_PER_THICKNESS, MIN_THICKNESS_M, SECTIONS, Contact, Control, Drive, Frame,
+    AUTO, check_value, MAX_FRAGMENTS, MIN_ROW_PER_THICKNESS, MIN_THICKNESS_M, SECTIONS, Contact, Control, Drive, Frame,
     Greenhouse, Machine, Motor, Numerics, Quilt, Shaft, Theory,
 )
 
@@ -86,46 +86,6 @@ class Scenario:
         return tomli_w.dumps(d)
 
 
-def _check_value(where: str, meta: dict, value: Any) -> Any:
-    kind = meta["kind"]
-    if kind == "choice":
-        if value not in meta["choices"]:
-            raise ScenarioError(where, f"must be one of {', '.join(map(repr, meta['choices']))}; got {value!r}")
-        return value
-    if kind == "bool":
-        if not isinstance(value, bool):
-            raise ScenarioError(where, f"must be true or false; got {value!r}")
-        return value
-    if kind == "str":
-        if not isinstance(value, str):
-            raise ScenarioError(where, f"must be a string; got {value!r}")
-        return value
-    if meta.get("auto") and value == AUTO:
-        return AUTO
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        extra = ' or "auto"' if meta.get("auto") else ""
-        raise ScenarioError(where, f"must be a number{extra}; got {value!r}")
-    if kind == "int":
-        if not float(value).is_integer():
-            raise ScenarioError(where, f"must be an integer; got {value!r}")
-        value = int(value)
-    else:
-        value = float(value)
-    lo, hi = meta["lo"], meta["hi"]
-    bad = not math.isfinite(value)
-    if lo is not None:
-        bad |= value <= lo if meta["lo_open"] else value < lo
-    if hi is not None:
-        bad |= value >= hi if meta["hi_open"] else value > hi
-    if bad:
-        lb = "(" if meta["lo_open"] else "["
-        rb = ")" if meta["hi_open"] else "]"
-        rng = f"{lb}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}{rb}"
-        unit = f" {meta['unit']}" if meta.get("unit") else ""
-        raise ScenarioError(where, f"must be in {rng}{unit}; got {value!r}")
-    return value
-
-
 def choices(section: str, key: str) -> tuple[str, ...]:
     """The values a choice field ``section.key`` allows (``quilt.row_grading``: uniform, roll)."""
     meta = {f.name: f.metadata for f in fields(SECTIONS[section])}[key]
@@ -140,7 +100,7 @@ def check_field(section: str, key: str, value: Any) -> Any:
     by_name = {f.name: f for f in fields(SECTIONS[section])}
     if key not in by_name:
         raise ScenarioError(f"{section}.{key}", f"unknown key; allowed: {', '.join(by_name)}")
-    return _check_value(f"{section}.{key}", by_name[key].metadata, value)
+    return check_value(f"{section}.{key}", by_name[key].metadata, value)
 
 
 def merge(base: dict, overlay: dict, prefix: str = "") -> dict:
@@ -169,7 +129,7 @@ def from_dict(data: dict, base_dir: str | Path = ".") -> Scenario:
             where = f"{sec}.{f.name}"
             if f.name not in data[sec]:
                 raise ScenarioError(where, "is required")
-            vals[f.name] = _check_value(where, f.metadata, data[sec][f.name])
+            vals[f.name] = check_value(where, f.metadata, data[sec][f.name])
         parts[sec] = cls(**vals)
     sc = Scenario(**parts, base_dir=str(base_dir))
     if sc.quilt.grid == AUTO:
