@@ -32,7 +32,7 @@ def _case(cause: str, sim_s: float, control: bool) -> dict:
     path = EXAMPLES / ("fullscale_double.toml" if cause == "none" else f"deviation_{cause}.toml")
     sc = scenario_io.load(path, overrides={"control": {"enabled": control}})
     res = engine.simulate(sc, duration_s=sim_s)
-    s = res.summary
+    s = res.summary.to_dict()
     return {"cause": cause, "control": control, "fragments": s["fragments"], "sim_s": s["sim_s"], "wall_s": s["wall_s"],
             "wall_per_sim": s["wall_s_per_sim_s"], "stop": s["stop_reason"], "contacts": s["mean_contacts"],
             "skew_deg": float(res.channels["skew_deg"][-1]), "max_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}

@@ -24,7 +24,7 @@ def _case(grid: str, duration: float | None) -> dict:
 
     sc = scenario_io.load(SCENARIO, overrides={"quilt": {"grid": grid}})
     res = engine.simulate(sc, duration_s=duration)
-    s, ch = res.summary, res.channels
+    s, ch = res.summary.to_dict(), res.channels
     return {"grid": grid, "fragments": s["fragments"], "sim_s": s["sim_s"], "wall_s": s["wall_s"],
             "wall_per_sim": s["wall_s_per_sim_s"], "stop": s["stop_reason"], "contacts": s["mean_contacts"],
             "peak_Nm": float(ch["torque_Nm"].max()), "theory_peak_Nm": float(theory.theory_curve(sc)["theory_torque_Nm"].max()),

@@ -27,7 +27,7 @@ def _run(label: str, sc) -> float:
     t0 = time.perf_counter()
     res = simulate(sc)
     wall = time.perf_counter() - t0
-    s = res.summary
+    s = res.summary.to_dict()
     print(f"{label}: {wall:.1f} s wall, {s['steps']} steps, {s['mean_contacts']:.0f} contacts, stop {s['stop_reason']} "
           f"at {s['sim_s']:.1f} s; peak {s['max_torque_Nm']:.2f}, 1 s peak {s['peak_1s_Nm']:.2f} at "
           f"{s['slope_at_max_deg']:.1f} deg, mean {s['mean_torque_Nm']:.2f} N m")

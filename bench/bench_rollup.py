@@ -44,8 +44,8 @@ def bench(label: str, sc, duration_s: float | None, target: tuple[str, float] | 
     """One case: the fastest of ``repeat`` runs (the runs are deterministic; only the wall time
     differs, and on a shared machine it drifts)."""
     runs = [engine.simulate(sc, duration_s=duration_s) for _ in range(repeat)]
-    res = min(runs, key=lambda r: r.summary["wall_s"])
-    s = res.summary
+    res = min(runs, key=lambda r: r.summary.wall_s)
+    s = res.summary.to_dict()
     tq = res.channels["torque_Nm"]
     ratio = ""
     if target is not None:

@@ -204,7 +204,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"[{spec.label}] FAILED after {time.perf_counter() - t0:.0f} s: {type(exc).__name__}: {exc}",
                   flush=True)
             continue
-        s = res.summary
+        s = res.summary.to_dict()
         row = {"case": spec.case, "contacts": spec.contacts, "rows": sc.n_rows, "row_grading": sc.quilt.row_grading,
                "grid": sc.quilt.built_grid, "commit": rev}
         row |= {k: _fmt(s.get(k, "")) for k in SUMMARY_KEYS}

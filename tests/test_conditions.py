@@ -51,7 +51,7 @@ def test_the_snows_extra_torque_is_the_semi_analytic_rolls():
     means = {}
     for kind in ("dry", "snow"):
         res = engine.simulate(conditions.apply(base, conditions.DEFAULTS[kind]), duration_s=12.0)
-        assert res.summary["stable"], kind
+        assert res.summary.stable, kind
         ch = res.channels
         on = ch["t_s"] > 2.0
         means[kind] = (ch["torque_Nm"][on].mean(), ch["roll_model_torque_Nm"][on].mean())

@@ -190,9 +190,9 @@ def test_full_scale_mismatch_runs_past_where_cylinder_segments_diverged():
         machine={"shaft_segments": 6})
     assert sc.numerics.timestep_s == "auto"
     res = engine.simulate(sc, duration_s=20.0)
-    assert res.summary["stable"], res.summary["stop_reason"]
-    assert res.summary["sim_s"] == pytest.approx(20.0)
-    assert res.summary["dt_s"] == pytest.approx(0.002)
+    assert res.summary.stable, res.summary.stop_reason
+    assert res.summary.sim_s == pytest.approx(20.0)
+    assert res.summary.dt_s == pytest.approx(0.002)
     assert np.max(res.channels["max_penetration_m"]) < sc.quilt.thickness_m
 
 
@@ -207,6 +207,6 @@ def test_full_scale_crooked_quilt_on_12_columns_runs_through_its_start():
         quilt={"fragment_shape": "box", "compression_modulus_Pa": 0.0, "clamp_length_m": 0.0})
     assert sc.quilt.n_columns == 12 and sc.numerics.timestep_s == deviation_study.MAX_STEP_S["length"]
     res = engine.simulate(sc, duration_s=8.0)
-    assert res.summary["stable"], res.summary["stop_reason"]
-    assert res.summary["sim_s"] == pytest.approx(8.0)
+    assert res.summary.stable, res.summary.stop_reason
+    assert res.summary.sim_s == pytest.approx(8.0)
     assert np.max(res.channels["max_penetration_m"]) < sc.quilt.thickness_m

@@ -134,7 +134,7 @@ def test_scenarios_that_load_also_build_and_step(changes):
     run.n_steps = min(run.n_steps, 20)
     run.advance()
     res = run.result()
-    reason = res.summary["stop_reason"]
+    reason = res.summary.stop_reason
     assert reason in ("duration", "wound", "released") or reason.startswith("diverged: ")
     ch = res.channels
     if reason.startswith("diverged: "):

@@ -41,10 +41,10 @@ def test_estimate_brackets_the_change_to_a_finer_grid(three_grids):
     assert grid_error.companion(_case4(40)).n_rows == 20
     e = grid_error.estimate(fine, three_grids[20], 40, 20)
     for key in ("peak_1s_Nm", "mean_torque_Nm"):
-        true_change = abs(finer[key] - fine[key])
+        true_change = abs(getattr(finer, key) - getattr(fine, key))
         assert true_change > 0.0, key  # refining moves it: the bracket is tested
         assert e["estimate"][key] >= true_change, key
-    assert e["difference"]["mean_torque_Nm"] == pytest.approx(fine["mean_torque_Nm"] - three_grids[20]["mean_torque_Nm"])
+    assert e["difference"]["mean_torque_Nm"] == pytest.approx(fine.mean_torque_Nm - three_grids[20].mean_torque_Nm)
 
 
 def test_quiltroll_run_reports_the_grid_error(tmp_path, capsys):
@@ -56,7 +56,7 @@ def test_quiltroll_run_reports_the_grid_error(tmp_path, capsys):
     s = json.loads((tmp_path / "a" / "summary.json").read_text())
     ge = s["grid_error"]
     assert ge["available"] and ge["rows"] == 16 and ge["companion_rows"] == 8
-    alone = engine.simulate(_case4(8), duration_s=4.0).summary
+    alone = engine.simulate(_case4(8), duration_s=4.0).summary.to_dict()
     assert ge["coarse"]["peak_1s_Nm"] == alone["peak_1s_Nm"]  # the companion is that run, in its worker
     assert ge["estimate"]["peak_1s_Nm"] == pytest.approx(abs(s["peak_1s_Nm"] - alone["peak_1s_Nm"]))
     out = capsys.readouterr().err

@@ -95,8 +95,8 @@ def test_stopped_dask_sweep_keeps_finished_cases_and_stops_the_rest():
 
             results = sweep.run_many(scs, scheduler=cluster.scheduler_address, should_stop=should_stop)
     stopped, not_run = sweep.cut_short(scs, results)
-    assert results["c0"].summary["stop_reason"] == "duration"
-    assert stopped == ["c1"] and 0 < results["c1"].summary["sim_s"] < 300.0
+    assert results["c0"].summary.stop_reason == "duration"
+    assert stopped == ["c1"] and 0 < results["c1"].summary.sim_s < 300.0
     assert not_run == ["c2", "c3"]
 
 

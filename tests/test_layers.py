@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "quiltroll"
 
 LAYERS: list[tuple[str, set[str]]] = [
     ("foundations", {"", "errors", "atomic", "provenance", "interrupt", "pool", "presets", "presets.table2",
-                     "scenario_sections", "drive", "machine", "bushing", "felt_law", "result", "run",
+                     "scenario_fields", "scenario_sections", "drive", "machine", "bushing", "felt_law", "summary", "result", "run",
                      "run.ledger", "run.stops", "web"}),
     ("scenario", {"geometry", "theory", "grading", "scenario", "conditions", "scenario_io", "sizing"}),
     ("physics and the run", {"felt_contact", "roll_support", "roll_figures", "roll_model", "model", "model.bits",

@@ -182,7 +182,7 @@ def equal_motors():
 
 def test_equal_motors_stay_level_and_share_the_load(equal_motors):
     ch = equal_motors.channels
-    assert equal_motors.summary["stable"]
+    assert equal_motors.summary.stable
     # uniform quilt, equal motors: the ends stay level within 0.05 deg of roof slope, 1/60 of the
     # paper's 3 deg (measured 0.027 deg, a transient at the end of the speed ramp)
     assert np.abs(ch["deviation_deg"]).max() < 0.05
@@ -287,7 +287,7 @@ def test_speed_mismatch_makes_a_circulating_torque_of_kv_dw():
     # moves one end by ~0.2 mm of roll travel, 0.004 deg of slope; bound 0.01 deg once the start-up
     # transient (0.057 deg at the end of the speed ramp, decaying over ~1.5 s) is over (measured 0.0069)
     assert np.abs(ch["deviation_deg"][on]).max() < 0.01
-    assert res.summary["max_torsion_Nm"] > 0.5 * expected
+    assert res.summary.double.max_torsion_Nm > 0.5 * expected
 
 
 def test_double_layout_model_is_in_the_tree_with_both_drives():
@@ -307,7 +307,7 @@ def test_release_reverses_and_unwinds_holding_the_roll():
     sc = scenario_io.default().replace(quilt={"length_m": 0.8, "columns": 1, "rows": 40}, greenhouse={"apron_m": 0.0},
                                    drive={"direction": "release"}, numerics={"stop_margin_m": 0.3})
     res = engine.simulate(sc)
-    s, ch = res.summary, res.channels
+    s, ch = res.summary.to_dict(), res.channels
     assert s["stable"] and s["stop_reason"] == "released"
     rel = ch["phase"] == 1
     assert rel.any() and (~rel).any()
@@ -436,7 +436,7 @@ def test_double_layout_with_an_apron_keeps_the_frames_on_their_rails(length_m, r
     mujoco.mj_kinematics(m, d)
     check("t = 0")
     res = engine.simulate(sc, duration_s=3.0, keep_states=0.1, built=b)
-    assert res.summary["stable"] and res.summary["stop_reason"] == "duration", res.summary["stop_reason"]
+    assert res.summary.stable and res.summary.stop_reason == "duration", res.summary.stop_reason
     assert len(res.states["qpos"]) >= 30
     for t, qpos in zip(res.states["t_s"], res.states["qpos"]):
         d.qpos[:] = qpos

@@ -183,4 +183,4 @@ def engine_summary(sc) -> dict:
     r = Run(sc)
     r.advance()
     assert r.stop_reason == "wound"
-    return r.result().summary
+    return r.result().summary.to_dict()

@@ -25,7 +25,7 @@ import cases  # noqa: E402
 def test_reference_run_matches(name):
     ref = cases.load(name)
     res = cases.run_case(name)
-    summary = json.loads(cases.summary_text(res.summary))  # as stored: through JSON
+    summary = json.loads(cases.summary_text(res.summary.to_dict()))  # as stored: through JSON
     diff = cases.differences(res.channels, summary, ref["channels"], ref["summary"], ref["steady"], ref["unsteady"])
     over = {k: v for k, v in sorted(diff.items(), key=lambda kv: -kv[1]) if not v <= cases.TOL}
     assert not over, (f"{name}: beyond TOL = {cases.TOL:g} of their unit's scale "
@@ -75,10 +75,12 @@ def test_steadiness_keeps_the_records_and_figures_a_one_ulp_twin_reproduces():
 
     ch = {"t_s": np.array([0.1, 0.2, 0.3]), "torque_Nm": np.array([10.0, 20.0, 30.0]),
           "contacts": np.array([4.0, 5.0, 6.0])}
-    res = SimpleNamespace(channels=ch, summary={"max_torque_Nm": 30.0, "t_at_max_s": 0.3, "wall_s": 1.0})
+    res = SimpleNamespace(channels=ch, summary=SimpleNamespace(
+        to_dict=lambda: {"max_torque_Nm": 30.0, "t_at_max_s": 0.3, "wall_s": 1.0}))
     twin = SimpleNamespace(channels={**ch, "torque_Nm": ch["torque_Nm"] * [1, 1 + 1e-12, 1 + 1e-6],
                                      "contacts": ch["contacts"] + [0, 1, 0]},
-                           summary={"max_torque_Nm": 30.0, "t_at_max_s": 0.2, "wall_s": 2.0})
+                           summary=SimpleNamespace(to_dict=lambda: {"max_torque_Nm": 30.0, "t_at_max_s": 0.2,
+                                                                    "wall_s": 2.0}))
     steady, unsteady, worst = cases.steadiness(res, [twin])
     assert steady == {"t_s": 3, "torque_Nm": 2, "contacts": 1}
     assert unsteady == ["t_at_max_s"]

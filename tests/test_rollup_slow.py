@@ -19,7 +19,7 @@ def test_default_3d_rollup_is_stable_and_matches_reduced_model():
     sc = scenario_io.default().replace(quilt={"rows": 35, "row_grading": "uniform", "grid": "full", **RIGID},
                                    numerics={"max_penetration_m": 0.01})
     full = engine.simulate(sc)
-    s = full.summary
+    s = full.summary.to_dict()
     assert s["stable"] and s["stop_reason"] == "wound"
     ch = full.channels
     assert ch["rolled_length_m"][-1] >= sc.quilt.length_m - sc.numerics.stop_margin_m
@@ -29,14 +29,14 @@ def test_default_3d_rollup_is_stable_and_matches_reduced_model():
     assert ch["max_penetration_m"].max() < 0.2 * sc.quilt.thickness_m
     # symmetric quilt and drive: one column of full width carries the same load; mean torque
     # within 1 % (measured 0.1 %), peak within 5 % (measured 0.2 %)
-    one = engine.simulate(sc.replace(quilt={"columns": 1})).summary
+    one = engine.simulate(sc.replace(quilt={"columns": 1})).summary.to_dict()
     assert s["mean_torque_Nm"] == pytest.approx(one["mean_torque_Nm"], rel=0.01)
     assert s["max_torque_Nm"] == pytest.approx(one["max_torque_Nm"], rel=0.05)
     # the laid quilt slept (the default, numerics.sleep_ahead_m): the whole quilt awake carries
     # the same load, mean within 0.5 % and peak within 2 % (measured 0.04 % and 0.1 %), and the
     # sleepers stayed put (under 0.05 mm)
     assert s["sleep"]["asleep_at_start"] > 250 and s["sleep"]["max_creep_m"] < 5e-5
-    awake = engine.simulate(sc.replace(numerics={"sleep_ahead_m": 0})).summary
+    awake = engine.simulate(sc.replace(numerics={"sleep_ahead_m": 0})).summary.to_dict()
     assert s["mean_torque_Nm"] == pytest.approx(awake["mean_torque_Nm"], rel=5e-3)
     assert s["max_torque_Nm"] == pytest.approx(awake["max_torque_Nm"], rel=0.02)
 
@@ -54,7 +54,7 @@ def test_full_rollup_converges_towards_theory():
                                               "bending_stiffness_Nm": 0.0, **RIGID},
                                        greenhouse={"apron_m": 0.0}, numerics={"max_penetration_m": 0.01})
         res = engine.simulate(sc)
-        assert res.summary["stable"] and res.summary["stop_reason"] == "wound"
+        assert res.summary.stable and res.summary.stop_reason == "wound"
         on = res.channels["t_s"] > 3.0
         tq, th = res.channels["torque_Nm"][on], res.channels["theory_torque_Nm"][on]
         ratios[rows] = tq.mean() / th.mean()
@@ -78,14 +78,14 @@ def test_graded_and_uniform_rows_wind_the_same_curve():
     runs = {g: engine.simulate(base.replace(quilt={"rows": 130, "row_grading": g, "columns": 1}))
             for g in ("uniform", "roll")}
     for res in runs.values():
-        assert res.summary["stable"] and res.summary["stop_reason"] == "wound"
+        assert res.summary.stable and res.summary.stop_reason == "wound"
     a, b = runs["uniform"].channels, runs["roll"].channels
     end = min(a["t_s"][-1], b["t_s"][-1]) - 5.0
     peak = studies.smoothed(a, 1.0).max()
     for start in np.arange(3.0, end, 5.0):
         means = [ch["torque_Nm"][(ch["t_s"] >= start) & (ch["t_s"] < start + 5.0)].mean() for ch in (a, b)]
         assert abs(means[0] - means[1]) < 0.05 * peak, start
-    assert runs["roll"].summary["mean_torque_Nm"] == pytest.approx(runs["uniform"].summary["mean_torque_Nm"], rel=0.02)
+    assert runs["roll"].summary.mean_torque_Nm == pytest.approx(runs["uniform"].summary.mean_torque_Nm, rel=0.02)
     assert studies.smoothed(b, 1.0).max() == pytest.approx(peak, rel=0.05)
 
 
@@ -102,9 +102,9 @@ def test_full_scale_template_grid_is_converged():
     res = sweep.run_many({"template": sc, "finer": sc.replace(quilt={"rows": 250})}, jobs=2)
     figures = {}
     for name, r in res.items():
-        assert r.summary["stop_reason"] == "wound", name
+        assert r.summary.stop_reason == "wound", name
         up = {k: v[r.channels["phase"] == 0] for k, v in r.channels.items()}
-        figures[name] = (r.summary["mean_torque_Nm"], float(studies.smoothed(up, 1.0).max()))
+        figures[name] = (r.summary.mean_torque_Nm, float(studies.smoothed(up, 1.0).max()))
     (mean, peak), (mean_fine, peak_fine) = figures["template"], figures["finer"]
     assert mean == pytest.approx(mean_fine, rel=0.04)
     assert peak == pytest.approx(peak_fine, rel=0.05)

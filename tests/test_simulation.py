@@ -26,7 +26,7 @@ def small_grid_run():
 
 def test_small_grid_is_stable_and_deterministic(small_grid_run):
     again = engine.simulate(_roof_only(columns=3), duration_s=12.0, energy=True)
-    assert small_grid_run.summary["stable"] and small_grid_run.summary["stop_reason"] == "duration"
+    assert small_grid_run.summary.stable and small_grid_run.summary.stop_reason == "duration"
     for name, values in small_grid_run.channels.items():
         np.testing.assert_array_equal(values, again.channels[name], err_msg=name)
 
@@ -35,7 +35,7 @@ def test_energy_balance(small_grid_run):
     # motor work = gain in potential + kinetic + bushing elastic energy + dissipation (friction and
     # soft contacts through the constraint forces, joint and bushing damping). Tolerance 1 % of the
     # motor work: the residual is the integrator's own error (measured 0.4 % at dt = 2 ms).
-    e = small_grid_run.summary["energy"]
+    e = small_grid_run.summary.energy
     assert e["motor_J"] > 10.0
     assert abs(e["residual_J"]) < 0.01 * e["motor_J"]
     # the roll-up lifts the shaft and quilt: most of the work goes into potential energy
@@ -63,7 +63,7 @@ def test_reduced_model_equals_the_full_grid(small_grid_run):
     # the peak
     sc = _roof_only(columns=3, grid="reduced")
     one = engine.simulate(sc, duration_s=12.0)
-    assert one.summary["fragments"] == 35
+    assert one.summary.fragments == 35
     a, b = small_grid_run.channels["torque_Nm"], one.channels["torque_Nm"]
     assert a.mean() == pytest.approx(b.mean(), rel=5e-3)
     assert a.max() == pytest.approx(b.max(), rel=0.02)
@@ -94,7 +94,7 @@ def test_sleeping_laid_quilt_carries_the_same_load(small_grid_run):
     # 0.5 %, peak within 2 % (issue 6's bound for a cheaper model), 1 s averages within 2 % of
     # the peak (measured: equal to 3 digits); the sleepers stay put (under 0.05 mm; measured
     # 3 um) and the contacts halve
-    sleep = small_grid_run.summary["sleep"]
+    sleep = small_grid_run.summary.sleep
     assert sleep["asleep_at_start"] >= 60 and sleep["asleep_at_end"] >= 60  # of 105 fragments
     assert sleep["max_creep_m"] < 5e-5
     awake = engine.simulate(_roof_only(columns=3).replace(numerics={"sleep_ahead_m": 0}), duration_s=12.0)
@@ -171,11 +171,11 @@ def test_user_timestep_beyond_limit_warns_and_divergence_keeps_partial_results(t
     sc = _roof_only(columns=3, youngs_modulus_Pa=3.2e8).replace(numerics={"timestep_s": 0.002,
                                                                         "max_penetration_m": 1.0})
     res = engine.simulate(sc, duration_s=5.0)
-    assert any("exceeds the stability limit" in w for w in res.summary["warnings"])
-    assert not res.summary["stable"] and res.summary["stop_reason"].startswith("diverged: bad")
+    assert any("exceeds the stability limit" in w for w in res.summary.warnings)
+    assert not res.summary.stable and res.summary.stop_reason.startswith("diverged: bad")
     t = res.channels["t_s"]
-    assert len(t) > 0 and res.summary["sim_s"] < 5.0
-    assert np.all(np.diff(t) > 0) and res.summary["sim_s"] >= t[-1]  # the clock never restarted
+    assert len(t) > 0 and res.summary.sim_s < 5.0
+    assert np.all(np.diff(t) > 0) and res.summary.sim_s >= t[-1]  # the clock never restarted
     # the CLI says so, writes what it has and exits with 1
     f = tmp_path / "explicit.toml"
     f.write_text(sc.dumps())
@@ -193,8 +193,8 @@ def test_a_divergence_stops_the_run_at_its_step_not_at_the_next_record():
                                                                         "max_penetration_m": 1.0,
                                                                         "record_interval_s": 0.5})
     res = engine.simulate(sc, duration_s=5.0)
-    assert res.summary["stop_reason"].startswith("diverged: bad")
-    assert res.summary["sim_s"] < 0.1 and len(res.channels["t_s"]) == 0
+    assert res.summary.stop_reason.startswith("diverged: bad")
+    assert res.summary.sim_s < 0.1 and len(res.channels["t_s"]) == 0
 
 
 def test_short_quilt_on_gentle_slope_does_not_sink_into_roof():
@@ -204,7 +204,7 @@ def test_short_quilt_on_gentle_slope_does_not_sink_into_roof():
     sc = scenario_io.default().replace(quilt={"length_m": 1.0, "columns": 1, "rows": 35, "row_grading": "uniform", **RIGID},
                                    greenhouse={"apron_m": 0.0})
     res = engine.simulate(sc, duration_s=3.0)
-    assert res.summary["stable"]
+    assert res.summary.stable
     assert res.channels["max_penetration_m"].max() < 0.2 * sc.quilt.thickness_m
 
 
@@ -217,8 +217,8 @@ def test_energies_with_a_model_built_without_them():
     sc = _roof_only(columns=1)
     b = build(sc)
     flags = b.model.opt.enableflags
-    given = engine.simulate(sc, duration_s=1.0, energy=True, built=b).summary["energy"]
-    own = engine.simulate(sc, duration_s=1.0, energy=True).summary["energy"]
+    given = engine.simulate(sc, duration_s=1.0, energy=True, built=b).summary.energy
+    own = engine.simulate(sc, duration_s=1.0, energy=True).summary.energy
     assert given["potential0_J"] != 0.0 and given["kinetic_J"] != 0.0
     for key in ("potential0_J", "potential_J", "kinetic_J", "motor_J"):
         assert given[key] == own[key], key
@@ -257,7 +257,7 @@ def test_record_interval_does_not_change_the_trajectory():
     sc = _roof_only(grid="reduced", rows=20, row_grading="uniform")
     fine = engine.simulate(sc.replace(numerics={"record_interval_s": 0.01}), duration_s=4.0)
     coarse = engine.simulate(sc.replace(numerics={"record_interval_s": 0.02}), duration_s=4.0)
-    sleep = fine.summary["sleep"]
+    sleep = fine.summary.sleep
     assert sleep["asleep_at_start"] > sleep["asleep_at_end"] > 0  # a wake happened
     n = len(coarse.channels["t_s"])
     assert n == 200 and len(fine.channels["t_s"]) == 2 * n
@@ -266,7 +266,7 @@ def test_record_interval_does_not_change_the_trajectory():
             np.testing.assert_array_equal(values, fine.channels[name][1::2], err_msg=name)
     tq = fine.channels["torque_Nm"].reshape(-1, 2).mean(axis=1)
     np.testing.assert_allclose(coarse.channels["torque_Nm"], tq, rtol=1e-12, atol=1e-12 * np.abs(tq).max())
-    assert coarse.summary["sleep"] == sleep  # the sleepers' creep too
+    assert coarse.summary.sleep == sleep  # the sleepers' creep too
 
 
 def test_a_release_puts_the_relaid_quilt_back_to_sleep():
@@ -285,8 +285,8 @@ def test_a_release_puts_the_relaid_quilt_back_to_sleep():
     res = engine.simulate(sc)
     awake = engine.simulate(sc.replace(numerics={"sleep_ahead_m": 0}))
     for r in (res, awake):
-        assert r.summary["stop_reason"] == "released"
-    sleep = res.summary["sleep"]
+        assert r.summary.stop_reason == "released"
+    sleep = res.summary.sleep
     assert sleep["asleep_at_start"] == 16 and sleep["asleep_at_end"] == 15
     assert sleep["max_creep_m"] < 5e-5
     a = res.channels["torque_Nm"][res.channels["phase"] == 1]
@@ -301,5 +301,5 @@ def test_a_release_puts_the_relaid_quilt_back_to_sleep():
     avg_a = a[: n // per_s * per_s].reshape(-1, per_s).mean(axis=1)
     avg_b = b[: n // per_s * per_s].reshape(-1, per_s).mean(axis=1)
     assert np.abs(avg_a - avg_b).max() < 0.02 * peak
-    hold_a, hold_b = res.summary["release"]["holding_1s_Nm"], awake.summary["release"]["holding_1s_Nm"]
+    hold_a, hold_b = res.summary.release["holding_1s_Nm"], awake.summary.release["holding_1s_Nm"]
     assert abs(hold_a - hold_b) < 0.02 * peak

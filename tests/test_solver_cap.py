@@ -27,5 +27,5 @@ def test_fullscale_double_on_a_slippery_roof_lands_without_diverging():
     ('bad acceleration') at 20 iterations; runs to its duration at 100."""
     sc = scenario_io.load(EXAMPLES / "fullscale_double.toml").replace(contact={"friction_roof": 0.25})
     res = engine.simulate(sc, duration_s=0.1)
-    assert res.summary["stable"] and res.summary["stop_reason"] == "duration", res.summary["stop_reason"]
-    assert res.summary["sim_s"] >= 0.1 - 1e-9
+    assert res.summary.stable and res.summary.stop_reason == "duration", res.summary.stop_reason
+    assert res.summary.sim_s >= 0.1 - 1e-9

@@ -109,8 +109,8 @@ def test_a_stop_on_a_shared_pool_stops_only_that_caller_and_its_queued_case_neve
         stopped = sweep.run_many({"a": _tiny(thickness_m=0.02)}, duration_s=2.0, pool=pool,
                                    should_stop=lambda: next(looks, True))
         t.join()
-    assert stopped == {}, {n: r.summary["stop_reason"] for n, r in stopped.items()}  # not even interrupted
-    assert other["b"].summary["stop_reason"] == "duration" and other["b"].summary["sim_s"] == pytest.approx(10.0)
+    assert stopped == {}, {n: r.summary.stop_reason for n, r in stopped.items()}  # not even interrupted
+    assert other["b"].summary.stop_reason == "duration" and other["b"].summary.sim_s == pytest.approx(10.0)
 
 
 @pytest.mark.parametrize("jobs", [1, 2])
@@ -131,7 +131,7 @@ def test_progress_reports_time_and_torque_so_far(jobs):
         # ramp and the record that ends it (the start-up transient apart, as in the summary)
         after_ramp = ch["t_s"] > RAMP_S + scs[name].numerics.record_interval_s + 1e-9
         assert mine[-1].torque_Nm == tq[-1] and mine[-1].peak_Nm == tq[after_ramp].max()
-        assert mine[-1].peak_Nm == res[name].summary["max_torque_Nm"]
+        assert mine[-1].peak_Nm == res[name].summary.max_torque_Nm
         # each report's torque is the record at its time
         for p in mine:
             i = int(np.searchsorted(res[name].channels["t_s"], p.t_s - 1e-9))
@@ -157,7 +157,7 @@ def test_table2_study_writes_cases_figures_table_and_report(tmp_path):
 
     assert st.results["case1_t1.5cm_L300cm"] is st.results["case3_t1.5cm_L300cm"]
     assert "Cases 1 and 3 are the same condition and ran once" in text
-    alone = engine.simulate(_tiny().replace(**TABLE2["case3_t1.5cm_L300cm"]), duration_s=4.0).summary
+    alone = engine.simulate(_tiny().replace(**TABLE2["case3_t1.5cm_L300cm"]), duration_s=4.0).summary.to_dict()
     t = st.table.set_index("case")
     for case in ("case1_t1.5cm_L300cm", "case3_t1.5cm_L300cm"):
         assert t.loc[case, "peak_Nm"] == alone["max_torque_Nm"]
@@ -195,8 +195,8 @@ def test_convergence_study_compares_gradings(tmp_path):
         n = round(1.0 / float(np.diff(r_c.channels["t_s"][:2])[0]))
         one_s = {k: float(pd.Series(r.channels["torque_Nm"]).rolling(n, center=True, min_periods=1).mean().max())
                  for k, r in (("c", r_c), ("f", r_f))}
-        for col, f_val, c_val in (("mean_Nm", r_f.summary["mean_torque_Nm"], r_c.summary["mean_torque_Nm"]),
-                                  ("peak_Nm", r_f.summary["max_torque_Nm"], r_c.summary["max_torque_Nm"]),
+        for col, f_val, c_val in (("mean_Nm", r_f.summary.mean_torque_Nm, r_c.summary.mean_torque_Nm),
+                                  ("peak_Nm", r_f.summary.max_torque_Nm, r_c.summary.max_torque_Nm),
                                   ("peak_1s_Nm", one_s["f"], one_s["c"])):
             assert fine[f"{col}_change"] == pytest.approx(f_val / c_val - 1, rel=1e-9)
             assert coarse[f"{col}_vs_finest"] == pytest.approx(c_val / f_val - 1, rel=1e-9)
@@ -213,10 +213,10 @@ def test_convergence_compares_cases_by_the_step_asked_for_not_the_step_used(tmp_
     """With bushings (columns > 1) the automatic step differs per row count in its last digits; the
     cases asked for the same step ("auto") are still one series: the finer case's change is the
     ratio of the two runs' own summaries, not NaN, and the report quotes the last refinement."""
-    base = scenario_io.default().replace(quilt={"columns": 8, "grid": "full", "row_grading": "uniform"})
+    base = scenario_io.default().replace(quilt={"row_grading": "uniform"})
     st = studies.convergence(tmp_path, base, rows=(10, 15), timesteps=("auto",), gradings=("uniform",),
-                             jobs=1, duration_s=1.0)
-    s_c = st.results["uniform_rows010_dtauto"].summary
+                             columns=8, jobs=1, duration_s=1.0)
+    s_c = st.results["uniform_rows010_dtauto"].summary.to_dict()
     s_f = st.results["uniform_rows015_dtauto"].summary
     assert s_c["dt_s"] != s_f["dt_s"]  # the case in point: one step asked for, two used
     t = st.table.set_index("case")

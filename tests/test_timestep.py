@@ -24,7 +24,7 @@ def _bushed():
 
 def test_automatic_step_has_three_digits_and_stays_below_the_limit():
     res = engine.simulate(_bushed(), duration_s=0.005)
-    s = res.summary
+    s = res.summary.to_dict()
     limit = min(s["dt_limits_s"].values())
     assert limit == s["dt_limits_s"]["bushings together"]  # the BLAS-dependent limit sets it
     assert s["dt_s"] <= limit

@@ -64,7 +64,7 @@ def _cmd_render(args) -> int:
         with StopRequest() as stop:  # a stopped run is rendered as far as it got, then exits 130 / 143
             res = runfolder.run(sc, out, duration_s=args.duration, should_stop=stop, with_grid_error=False).result
         if not len(res.channels["t_s"]):
-            raise ScenarioError(str(src), f"the run stopped before its first record ({res.summary['stop_reason']})")
+            raise ScenarioError(str(src), f"the run stopped before its first record ({res.summary.stop_reason})")
         rep = render.Replay.from_result(sc, res)
     times = args.times or tuple(np.linspace(rep.t_s[0], rep.t_s[-1], 5))
     out.mkdir(parents=True, exist_ok=True)
@@ -74,7 +74,7 @@ def _cmd_render(args) -> int:
         files.append(render.video(rep, out / "rollup.mp4", fps=args.fps))
     print(f"{len(files)} files ({', '.join(sorted({f.suffix for f in files}))}) and sideview.png -> {out}")
     if not src.is_dir() and stop.requested is not None:
-        print(f"interrupted by {stop.requested.name} at t = {res.summary['sim_s']:.2f} s simulated; rendered up to "
+        print(f"interrupted by {stop.requested.name} at t = {res.summary.sim_s:.2f} s simulated; rendered up to "
               f"then -> {out}")
         return stop.exit_code
     return 0
@@ -107,7 +107,7 @@ def _cmd_validate(args) -> int:
             res = engine.simulate(sc, should_stop=stop)
         if stop.requested is not None:  # keep the partial run, compare nothing
             runfolder.write(Path(args.out) / "simulation", sc, res)
-            print(f"interrupted by {stop.requested.name} at t = {res.summary['sim_s']:.2f} s simulated; the run so "
+            print(f"interrupted by {stop.requested.name} at t = {res.summary.sim_s:.2f} s simulated; the run so "
                   f"far -> {Path(args.out) / 'simulation'} (not compared)")
             return stop.exit_code
         sim = res.to_pandas()
@@ -221,16 +221,16 @@ def _run(args, stop) -> int:
     for w in done.warnings:
         console.print(f"[yellow]warning:[/] {w}")
     s, out = done.result.summary, done.out
-    for line in report.run_lines(s):
+    for line in report.run_lines(s.to_dict()):
         console.print(line)
-    console.print(f"{s['stop_reason']} after {s['sim_s']:.1f} s simulated in {s['wall_s']:.1f} s wall "
-                  f"(dt {s['dt_s'] * 1e3:.2f} ms) -> {out}")
-    if not s["stable"]:
+    console.print(f"{s.stop_reason} after {s.sim_s:.1f} s simulated in {s.wall_s:.1f} s wall "
+                  f"(dt {s.dt_s * 1e3:.2f} ms) -> {out}")
+    if not s.stable:
         console.print("[red]the run diverged; the partial results above were kept[/]")
         return 1
-    if stop.requested is not None and s["stop_reason"] == "interrupted":
+    if stop.requested is not None and s.stop_reason == "interrupted":
         resume = f"; go on with: quiltroll run --resume {out}" if done.checkpointed else ""
-        console.print(f"interrupted by {stop.requested.name} at t = {s['sim_s']:.2f} s simulated; "
+        console.print(f"interrupted by {stop.requested.name} at t = {s.sim_s:.2f} s simulated; "
                       f"the results up to then are in {out}{resume}")
     return stop.exit_code  # 0, or 130 / 143 after a signal (also one that came while writing)
 
@@ -284,8 +284,8 @@ def _study(args, stop) -> int:
 def _case_done(names: list[str], res, n_done: int, n_cases: int) -> None:
     """A study's progress: one line on stderr as each case ends."""
     s = res.summary
-    print(f"[{n_done}/{n_cases}] {', '.join(names)}: {s['stop_reason']} at {s['sim_s']:.1f} s simulated, "
-          f"{s['wall_s']:.0f} s wall", file=sys.stderr, flush=True)
+    print(f"[{n_done}/{n_cases}] {', '.join(names)}: {s.stop_reason} at {s.sim_s:.1f} s simulated, "
+          f"{s.wall_s:.0f} s wall", file=sys.stderr, flush=True)
 
 
 def _sweep_exit(stop, res, out: Path) -> int:

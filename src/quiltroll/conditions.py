@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 from quiltroll.errors import ScenarioError
 from quiltroll.scenario import Scenario
-from quiltroll.scenario_sections import _f, check_value
+from quiltroll.scenario_fields import _f, check_value
 
 KINDS = ("dry", "wet", "snow", "icy")
 

@@ -63,7 +63,7 @@ def cases(base: Scenario, causes: tuple[str, ...]) -> dict[str, Scenario]:
     unknown = [c for c in causes if c not in CAUSES]
     if unknown:
         raise ScenarioError("--causes", f"must name causes among {', '.join(CAUSES)}; got {', '.join(unknown)}")
-    if base.machine.layout != "double" or base.quilt.grid != "full":
+    if base.machine.layout != "double" or base.quilt.built_grid != "full":
         raise ScenarioError("--scenario", 'must be a double-side machine on the full grid (machine.layout = "double", '
                                           'quilt.grid = "full"), such as examples/fullscale_double.toml')
     out = {}
@@ -91,18 +91,19 @@ def case_row(name: str, sc: Scenario, res: Result) -> dict:
     """One row of the table."""
     ch, s = res.channels, res.summary
     row: dict = {"case": name, "cause": cause_of(name), "correction": sc.control.enabled,
-                 "stop": s["stop_reason"], "simulated_s": float(ch["t_s"][-1]) if len(ch["t_s"]) else 0.0,
-                 "wall_s": s.get("wall_s")}
+                 "stop": s.stop_reason, "simulated_s": float(ch["t_s"][-1]) if len(ch["t_s"]) else 0.0,
+                 "wall_s": s.wall_s}
     for t in AT_S:
         for key, channel in (("skew_deg", "skew_deg"), ("deviation_mm", "deviation_m"), ("slope_diff_deg", "deviation_deg"),
                              ("twist_deg", "twist_deg")):
             v = at(ch, channel, t)
             row[f"{key}_{t:g}s"] = None if v is None else (1e3 * v if key == "deviation_mm" else v)
-    if len(ch["t_s"]):
-        row |= {"max_skew_deg": s["max_skew_deg"], "max_twist_deg": s["max_twist_deg"], "max_bow_mm": 1e3 * s["max_bow_m"],
-                "max_circulating_Nm": s["max_circulating_torque_Nm"], "max_torque_left_Nm": s["max_torque_left_Nm"],
-                "max_torque_right_Nm": s["max_torque_right_Nm"], "max_current_A": max(s["max_current_left_A"], s["max_current_right_A"]),
-                "min_safety_factor": s["min_safety_factor"], "max_correction": float(np.abs(ch["correction"]).max())}
+    if s.double is not None:
+        d = s.double
+        row |= {"max_skew_deg": d.max_skew_deg, "max_twist_deg": d.max_twist_deg, "max_bow_mm": 1e3 * d.max_bow_m,
+                "max_circulating_Nm": d.max_circulating_torque_Nm, "max_torque_left_Nm": d.max_torque_left_Nm,
+                "max_torque_right_Nm": d.max_torque_right_Nm, "max_current_A": max(d.max_current_left_A, d.max_current_right_A),
+                "min_safety_factor": d.min_safety_factor, "max_correction": float(np.abs(ch["correction"]).max())}
     return row
 
 

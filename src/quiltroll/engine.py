@@ -27,6 +27,7 @@ from quiltroll.run.probes import probe_for
 from quiltroll.run.stepper import Stepper
 from quiltroll.run.summary import IN_STEP_DEG, roll_summary, summarize_double, summarize_release
 from quiltroll.scenario import AUTO, Scenario
+from quiltroll.summary import DoubleFigures, RunSummary
 
 __all__ = ["EnergyLedger", "IN_STEP_DEG", "Run", "auto_duration_s", "simulate"]
 
@@ -140,28 +141,27 @@ class Run:
             state_rows.append(last)
         channels = theory.with_bending({k: np.asarray(v, dtype=float) for k, v in rows.items()}, sc)
         channels = roll_model.on_records(channels, sc)
-        summary = roll_summary(channels, sc.numerics.record_interval_s)
-        summary.update(self._run_figures(channels))
+        summary = RunSummary(**roll_summary(channels, sc.numerics.record_interval_s), **self._run_figures(channels))
         try:  # the second method must not cost a finished run its results
-            summary["roll_model"] = roll_model.compared(roll_model.figures(sc), summary)
+            summary.roll_model = roll_model.compared(roll_model.figures(sc), summary)
         except Exception as exc:  # noqa: BLE001 -- reported, the run's own figures kept
-            summary["roll_model"] = None
-            summary["warnings"].append(f"the semi-analytic roll failed ({type(exc).__name__}: {exc})")
+            summary.roll_model = None
+            summary.warnings.append(f"the semi-analytic roll failed ({type(exc).__name__}: {exc})")
         if sc.drive.direction == "release":
-            summary["release"] = summarize_release(channels)
+            summary.release = summarize_release(channels)
         if st.double and len(channels["t_s"]):
             sh = sc.shaft
-            summary.update(summarize_double(channels, sh.yield_strength_Pa))
-            if summary["min_safety_factor"] < sh.min_safety_factor:
-                summary["warnings"].append(
-                    f"shaft safety factor {summary['min_safety_factor']:.2f} at t = {summary['t_at_min_safety_s']:.1f} s "
+            summary.double = dbl = DoubleFigures(**summarize_double(channels, sh.yield_strength_Pa))
+            if dbl.min_safety_factor < sh.min_safety_factor:
+                summary.warnings.append(
+                    f"shaft safety factor {dbl.min_safety_factor:.2f} at t = {dbl.t_at_min_safety_s:.1f} s "
                     f"is below shaft.min_safety_factor = {sh.min_safety_factor}")
         if st.ledger is not None:
             led = st.ledger
             led.bushing_elastic_J = st.bush.energy_J
             led.potential_J, led.kinetic_J = float(d.energy[0]), float(d.energy[1])
             led.motor_J = st.work_J
-            summary["energy"] = led.as_dict()
+            summary.energy = led.as_dict()
         out_states = ({"qpos": np.array(states), "record": np.array(state_rows, dtype=int),
                        "t_s": channels["t_s"][state_rows]} if self.n_state else {})
         return Result(channels=channels, summary=summary, scenario_toml=sc.dumps(), states=out_states)
@@ -207,7 +207,7 @@ def simulate(sc: Scenario, *, duration_s: float | None = None,
     """Run the roll-up (or roll-up and release) of scenario ``sc`` and return its :class:`Result`.
 
     ``duration_s`` overrides ``numerics.duration_s``; ``progress(t_s, duration_s)`` is called
-    about every simulated half second; ``energy`` fills ``summary["energy"]`` with the energy
+    about every simulated half second; ``energy`` fills ``summary.energy`` with the energy
     ledger; ``keep_states`` stores ``qpos`` in ``result.states`` (``t_s``, ``qpos``, ``record``: the
     row of the channels it belongs to), at every record if ``True`` or about every
     ``keep_states`` seconds if a number (for replay and rendering); ``checkpoint`` a

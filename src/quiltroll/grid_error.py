@@ -45,15 +45,16 @@ def grid_name(sc: Scenario) -> str:
     return f"{rows} x {q.n_columns} columns"
 
 
-def estimate(fine: dict, coarse: dict, rows_fine: int, rows_coarse: int) -> dict:
-    """The grid error of the run's figures (summaries ``fine`` and ``coarse`` of the run and its
+def estimate(fine, coarse, rows_fine: int, rows_coarse: int) -> dict:
+    """The grid error of the run's figures (summaries ``fine`` and ``coarse``,
+    :class:`quiltroll.summary.RunSummary`, of the run and its
     companion, on ``rows_fine`` and ``rows_coarse`` rows): both runs' figures, their difference
     ``fine - coarse`` and the estimate ``|fine - coarse|`` [N m], per figure of :data:`FIGURES`
     (None where either run lacks it)."""
     out = {"available": True, "rows": rows_fine, "companion_rows": rows_coarse,
            "fine": {}, "coarse": {}, "difference": {}, "estimate": {}}
     for key in FIGURES:
-        a, b = fine.get(key), coarse.get(key)
+        a, b = getattr(fine, key), getattr(coarse, key)
         out["fine"][key], out["coarse"][key] = a, b
         diff = None if a is None or b is None else a - b
         out["difference"][key] = diff
@@ -113,7 +114,7 @@ class Companion:
             return unavailable(f"the run has fewer than {MIN_ROWS} rows")
         try:
             while True:
-                if stop() or not summary["stable"] or summary["stop_reason"] == "interrupted":
+                if stop() or not summary.stable or summary.stop_reason == "interrupted":
                     self.event.set()
                 try:
                     coarse = self.future.result(timeout=0.5)
@@ -124,9 +125,9 @@ class Companion:
             return unavailable(f"the companion run failed: {type(exc).__name__}: {exc}")
         finally:
             self.pool.shutdown()
-        if not summary["stable"] or summary["stop_reason"] == "interrupted":
-            return unavailable(f"the run ended {summary['stop_reason']}")
-        if not coarse["stable"] or coarse["stop_reason"] == "interrupted":
+        if not summary.stable or summary.stop_reason == "interrupted":
+            return unavailable(f"the run ended {summary.stop_reason}")
+        if not coarse.stable or coarse.stop_reason == "interrupted":
             return unavailable(f"the companion run on {self.coarse.n_rows} rows ended "
-                                          f"{coarse['stop_reason']}")
+                                          f"{coarse.stop_reason}")
         return estimate(summary, coarse, self.sc.n_rows, self.coarse.n_rows)

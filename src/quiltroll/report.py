@@ -151,7 +151,7 @@ def run_report(out: Path, sc, res, built=None, snapshots: int | None = 3) -> lis
             pics += f"(no rendered snapshots: {type(exc).__name__})"
     double = sc.machine.layout == "double"
     write(out / "report.md", "quiltroll run", [
-        ("Summary", md_table(run_summary_rows(res.summary), [("quantity", "quantity", ""), ("value", "value", "")])),
+        ("Summary", md_table(run_summary_rows(res.summary.to_dict()), [("quantity", "quantity", ""), ("value", "value", "")])),
         ("Drive torque", "![torque](torque.png)" + ("\n\n![Fig. 7](fig7.png)" if double else "")),
         ("Roll-up", pics or ("not drawn" if snapshots is None else "no states")),
         ("Scenario", scenario_block("resolved", res.scenario_toml)),

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from quiltroll import atomic
+from quiltroll.summary import RunSummary
 
 CHANNEL_UNITS: dict[str, str] = {
     "t_s": "s",
@@ -71,11 +72,11 @@ along the roof's up-slope direction at the centre (positive: the middle leads)."
 
 @dataclass
 class Result:
-    """Named channels (each an array, units in :data:`CHANNEL_UNITS`), ``summary`` and ``scenario``
-    (fully resolved TOML text)."""
+    """Named channels (each an array, units in :data:`CHANNEL_UNITS`), ``summary`` (typed:
+    :class:`quiltroll.summary.RunSummary`) and ``scenario`` (fully resolved TOML text)."""
 
     channels: dict[str, np.ndarray]
-    summary: dict
+    summary: RunSummary
     scenario_toml: str
     states: dict[str, np.ndarray] = field(default_factory=dict)
 
@@ -104,7 +105,7 @@ class Result:
 
     def save_summary(self, out_dir: str | Path) -> Path:
         """Write ``summary.json`` (atomically): the mark of a complete run folder."""
-        return atomic.write_text(Path(out_dir) / "summary.json", json.dumps(self.summary, indent=2) + "\n")
+        return atomic.write_text(Path(out_dir) / "summary.json", json.dumps(self.summary.to_dict(), indent=2) + "\n")
 
 
 PEAK_WINDOW_S = 1.0

@@ -82,10 +82,11 @@ def quasi_static(inp, ch: dict[str, np.ndarray]) -> dict:
     return {"climb_s": climb, "inertia_over_weight": inertia, "bounce_s": bounce}
 
 
-def compared(model: dict, run: dict) -> dict:
-    """The model's :func:`figures` with the simulation's over its own (``sim_over_model_peak_1s``,
+def compared(model: dict, run) -> dict:
+    """The model's :func:`figures` with the simulation's (``run``, a
+    :class:`quiltroll.summary.RunSummary`) over its own (``sim_over_model_peak_1s``,
     ``sim_over_model_mean``) where the run wound the quilt (``stop_reason`` "wound" or "released");
     a run that ended early covers only part of the roll-up, and its ratios are None."""
-    done = run.get("stop_reason") in ("wound", "released") and run.get("peak_1s_Nm") is not None
-    return dict(model, sim_over_model_peak_1s=run["peak_1s_Nm"] / model["peak_1s_Nm"] if done else None,
-                sim_over_model_mean=run["mean_torque_Nm"] / model["mean_torque_Nm"] if done else None)
+    done = run.stop_reason in ("wound", "released") and run.peak_1s_Nm is not None
+    return dict(model, sim_over_model_peak_1s=run.peak_1s_Nm / model["peak_1s_Nm"] if done else None,
+                sim_over_model_mean=run.mean_torque_Nm / model["mean_torque_Nm"] if done else None)

@@ -116,10 +116,10 @@ def _go(run_: engine.Run, out: Path, every_s, should_stop, on_progress, with_gri
     if saver is not None:
         saver.final(run_)
     res = run_.result()
-    res.summary["grid"] = grid_error.grid_name(sc)
+    res.summary.grid = grid_error.grid_name(sc)
     if side is not None:
-        res.summary["grid_error"] = side.result(res.summary, should_stop or (lambda: False))
+        res.summary.grid_error = side.result(res.summary, should_stop or (lambda: False))
     built = run_.st.b
     warnings = write(out, sc, res, built)
-    warnings += res.summary["warnings"][len(built.warnings):]  # found during the run (the shaft's safety)
+    warnings += res.summary.warnings[len(built.warnings):]  # found during the run (the shaft's safety)
     return Outcome(out, res, warnings, checkpointed=saver is not None and saver.saved_at_s is not None)

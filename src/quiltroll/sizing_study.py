@@ -47,27 +47,27 @@ def condition_row(sc: Scenario, cond: conditions.Condition, res: Result) -> dict
     on = up & (ch["t_s"] > 1.0)
     k_fit = (validation.fit_k(ch["torque_Nm"][on], np.maximum(ch["rolled_length_m"][on], 0.0),
                               np.radians(ch["slope_deg"][on]), sc) if on.sum() > 2 else None)
-    release = s.get("release", {})
+    release = s.release or {}
     # at rest the rolling resistance need not help the brake (it reverses with the motion): G r sin a
     static = theory.theory_curve(sc.replace(theory={"rolling_resistance_k": 0.0}))
     return {
         "condition": cond.name,
         "areal_density_kg_m2": sc.quilt.areal_density_kg_m2,  # sc: the scenario under the condition
-        "peak_Nm": s["max_torque_Nm"],
+        "peak_Nm": s.max_torque_Nm,
         "peak_1s_Nm": float(smooth.max()) if len(smooth) else None,
         # the roll's radius at that peak: the lever of the shaft's twist on the quilt's edge
         "peak_radius_m": float(up_ch["roll_radius_m"][int(np.argmax(smooth))]) if len(smooth) else None,
         "peak_power_W": float(smooth.max()) * omega if len(smooth) else None,
-        "theory_peak_Nm": s["max_theory_torque_Nm"],
+        "theory_peak_Nm": s.max_theory_torque_Nm,
         "k_fitted": k_fit,
         "holding_Nm": release.get("holding_1s_Nm") if release.get("started") else None,
         "static_holding_Nm": float(static["theory_torque_Nm"].max()),
-        "released": s["stop_reason"] == "released",
-        "stop": s["stop_reason"],
+        "released": s.stop_reason == "released",
+        "stop": s.stop_reason,
         # the second method on the same scenario (quiltroll.roll_model): its 1 s peak, and the run's
         # over it where the run wound the quilt (its summary's ratio)
-        "model_peak_1s_Nm": (s.get("roll_model") or {}).get("peak_1s_Nm"),
-        "sim_over_model": (s.get("roll_model") or {}).get("sim_over_model_peak_1s"),
+        "model_peak_1s_Nm": (s.roll_model or {}).get("peak_1s_Nm"),
+        "sim_over_model": (s.roll_model or {}).get("sim_over_model_peak_1s"),
     }
 
 

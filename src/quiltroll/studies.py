@@ -41,7 +41,7 @@ def case_row(name: str, res: Result, start_s: float = 3.0) -> dict:
     Mean ratio and ripple skip the start-up (``start_s``, at most a third of the run).
     """
     ch, s = res.channels, res.summary
-    start_s = min(start_s, s["sim_s"] / 3.0)
+    start_s = min(start_s, s.sim_s / 3.0)
     sm = smoothed(ch)
     i = int(np.argmax(sm)) if len(sm) else 0
     on = ch["t_s"] > start_s
@@ -49,23 +49,23 @@ def case_row(name: str, res: Result, start_s: float = 3.0) -> dict:
              if on.any() and ch["theory_torque_Nm"][on].mean() > 0 else None)
     return {
         "case": name,
-        "peak_Nm": s["max_torque_Nm"],
-        "t_peak_s": s["t_at_max_s"],
-        "slope_peak_deg": s["slope_at_max_deg"],
+        "peak_Nm": s.max_torque_Nm,
+        "t_peak_s": s.t_at_max_s,
+        "slope_peak_deg": s.slope_at_max_deg,
         "smoothed_peak_Nm": float(sm[i]) if len(sm) else None,
         "peak_1s_Nm": float(smoothed(ch, 1.0).max()) if len(sm) else None,
         "t_smoothed_peak_s": float(ch["t_s"][i]) if len(sm) else None,
         "slope_smoothed_peak_deg": float(ch["slope_deg"][i]) if len(sm) else None,
-        "theory_peak_Nm": s["max_theory_torque_Nm"],
+        "theory_peak_Nm": s.max_theory_torque_Nm,
         "theory_slope_peak_deg": float(ch["slope_deg"][int(np.argmax(ch["theory_torque_Nm"]))]) if len(sm) else None,
-        "mean_Nm": s["mean_torque_Nm"],
+        "mean_Nm": s.mean_torque_Nm,
         "mean_ratio": ratio,
-        "mean_abs_dev_Nm": s["mean_abs_dev_from_theory_Nm"],
-        "max_abs_dev_Nm": s["max_abs_dev_from_theory_Nm"],
+        "mean_abs_dev_Nm": s.mean_abs_dev_from_theory_Nm,
+        "max_abs_dev_Nm": s.max_abs_dev_from_theory_Nm,
         "ripple_std_Nm": float(np.std((ch["torque_Nm"] - ch["theory_torque_Nm"])[on])) if on.any() else None,
-        "rollup_s": s["sim_s"],
-        "stop": s["stop_reason"],
-        "wall_s": s["wall_s"],
+        "rollup_s": s.sim_s,
+        "stop": s.stop_reason,
+        "wall_s": s.wall_s,
     }
 
 
@@ -250,7 +250,7 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
         _save_case(out, name, scenarios[name], res, models[name])
         lengths = scenarios[name].row_lengths_m
         table_rows.append({"grading": scenarios[name].quilt.row_grading, "rows": len(lengths),
-                           "timestep_s": asked[cases[name][2]], "dt_ms": res.summary["dt_s"] * 1e3,
+                           "timestep_s": asked[cases[name][2]], "dt_ms": res.summary.dt_s * 1e3,
                            "fragment_min_cm": lengths.min() * 100, "fragment_max_cm": lengths.max() * 100,
                            **case_row(name, res)})
     # no rows when stopped before any case started (its cases waiting in a shared pool)

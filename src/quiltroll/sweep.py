@@ -195,7 +195,7 @@ def workers(jobs: int, pool: CasePool | None) -> int:
 
 def cut_short(scenarios: dict[str, Scenario], results: dict[str, Result]) -> tuple[list[str], list[str]]:
     """Cases ``interrupted`` while running, and cases never run."""
-    stopped = [n for n, r in results.items() if r.summary["stop_reason"] == "interrupted"]
+    stopped = [n for n, r in results.items() if r.summary.stop_reason == "interrupted"]
     return stopped, [n for n in scenarios if n not in results]
 
 

@@ -240,7 +240,7 @@ def steadiness(res, twins) -> tuple[dict[str, int], list[str], float]:
     """How much of run ``res`` its one-ulp ``twins`` reproduce: for each channel the number of
     records up to the first that a twin moved by more than ``TOL / MARGIN`` (of its unit's
     scale), the summary figures that one moved so, and the most a twin moved the rest."""
-    ref_summary = json.loads(summary_text(res.summary))
+    ref_summary = json.loads(summary_text(res.summary.to_dict()))
     sc = scales(res.channels, ref_summary)
     steady = {k: len(v) for k, v in res.channels.items()}
     unsteady = set()
@@ -253,9 +253,9 @@ def steadiness(res, twins) -> tuple[dict[str, int], list[str], float]:
             d = np.where(np.isnan(d), np.where(np.isnan(got[:n]) == np.isnan(ref[:n]), 0.0, np.inf), d)
             bad = np.flatnonzero(d > TOL / MARGIN * s) if s > 0 else np.flatnonzero(d > 0)
             steady[key] = min(steady[key], int(bad[0]) if len(bad) else n)
-        diff = differences(twin.channels, json.loads(summary_text(twin.summary)), res.channels, ref_summary)
+        diff = differences(twin.channels, json.loads(summary_text(twin.summary.to_dict())), res.channels, ref_summary)
         unsteady |= {k[len("summary."):] for k, v in diff.items() if k.startswith("summary.") and v > TOL / MARGIN}
-    worst = max((max(differences(t.channels, json.loads(summary_text(t.summary)), res.channels, ref_summary,
+    worst = max((max(differences(t.channels, json.loads(summary_text(t.summary.to_dict())), res.channels, ref_summary,
                                  steady, unsteady).values(), default=0.0) for t in twins), default=0.0)
     return steady, sorted(unsteady), worst
 
@@ -309,9 +309,9 @@ def write(names, check: bool = True) -> None:
         if check:
             steady, unsteady, worst = steadiness(res, [run_case(name, twin) for twin in TWINS])
             meta = {"steady": steady, "unsteady": with_counts(unsteady)}
-        np.savez_compressed(HERE / f"{name}.npz", summary=summary_text(res.summary), versions=json.dumps(versions()),
+        np.savez_compressed(HERE / f"{name}.npz", summary=summary_text(res.summary.to_dict()), versions=json.dumps(versions()),
                             steadiness=json.dumps(meta), **{f"ch_{k}": v for k, v in res.channels.items()})
-        print(name, res.summary["stop_reason"], f"{res.summary['sim_s']:.2f} s", f"{res.summary['wall_s']:.1f} s wall",
+        print(name, res.summary.stop_reason, f"{res.summary.sim_s:.2f} s", f"{res.summary.wall_s:.1f} s wall",
               flush=True)
         if check:
             t = np.asarray(res.channels["t_s"])

@@ -143,8 +143,8 @@ def _work(job_id: str, kind: str, folder: str, duration_s: float | None, updates
     done = runfolder.run(scenario_io.load(out / INPUT), out, duration_s=duration_s, should_stop=stop,
                          on_progress=on_progress, with_grid_error=False)
     s = done.result.summary
-    return {"status": "cancelled" if s["stop_reason"] == "interrupted" else "done", "code": 0 if s["stable"] else 1,
-            "stop_reason": s["stop_reason"]}
+    return {"status": "cancelled" if s.stop_reason == "interrupted" else "done", "code": 0 if s.stable else 1,
+            "stop_reason": s.stop_reason}
 
 
 def _drive_study(job: Job, folder: Path, duration_s, options: dict, stop, pool: CasePool) -> dict:
