@@ -16,7 +16,7 @@ LAYERS: list[tuple[str, set[str]]] = [
     ("foundations", {"", "errors", "atomic", "provenance", "interrupt", "pool", "presets", "presets.table2",
                      "scenario_fields", "scenario_sections", "drive", "machine", "bushing", "felt_law", "summary", "result", "run",
                      "run.ledger", "run.stops", "web"}),
-    ("scenario", {"geometry", "theory", "grading", "scenario", "conditions", "scenario_io", "sizing"}),
+    ("scenario", {"geometry", "theory", "grid", "scenario", "conditions", "scenario_io", "sizing"}),
     ("physics and the run", {"felt_contact", "roll_support", "roll_figures", "roll_model", "model", "model.bits",
                              "model.build", "model.built", "model.bushings", "model.double", "model.options",
                              "model.pose", "model.quilt", "model.roof", "model.shaft", "roll_core", "sleeping",

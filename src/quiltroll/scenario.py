@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import tomli_w
 
-from quiltroll import grading
+from quiltroll import grid
 from quiltroll.errors import ScenarioError
 from quiltroll.scenario_sections import (  # noqa: F401 -- the sections, re-exported
     AUTO, check_value, MAX_FRAGMENTS, MIN_ROW_PER_THICKNESS, MIN_THICKNESS_M, SECTIONS, Contact, Control, Drive, Frame,
@@ -58,7 +58,7 @@ class Scenario:
         q = self.quilt
         if q.rows != AUTO:
             return int(q.rows)
-        return grading.row_count(q.length_m, math.radians(q.row_angle_deg), q.row_grading,
+        return grid.row_count(q.length_m, math.radians(q.row_angle_deg), q.row_grading,
                                  self.shaft.radius_m, q.thickness_m, q.min_row_length_m)
 
     @functools.cached_property
@@ -66,7 +66,7 @@ class Scenario:
         """Fragment lengths down the roof [m], from the ridge (row 0) to the shaft (computed once:
         graded rows take a bisection)."""
         q = self.quilt
-        lengths = grading.row_lengths_m(q.length_m, self.n_rows, q.row_grading, self.shaft.radius_m,
+        lengths = grid.row_lengths_m(q.length_m, self.n_rows, q.row_grading, self.shaft.radius_m,
                                         q.thickness_m, q.min_row_length_m)
         lengths.flags.writeable = False
         return lengths

@@ -73,7 +73,7 @@ class Quilt:
     end); ``rows`` fragments down the roof per
     column, or "auto": the fewest whose angle on the roll is at most ``row_angle_deg`` [deg];
     ``row_grading`` "uniform" (equal rows) or "roll" (each row spans the same angle of the roll
-    where it winds, :mod:`quiltroll.grading`); ``columns`` fragment columns across the width; ``grid`` "full" (``columns`` columns),
+    where it winds, :mod:`quiltroll.grid`); ``columns`` fragment columns across the width; ``grid`` "full" (``columns`` columns),
     "reduced": one column carrying the full width (its mass, inertia and contact), which gives
     the full grid's torque curve when quilt and drive are symmetric across the width (allowed only
     then; ``columns`` is ignored), or "auto": reduced where the run is uniform across the width

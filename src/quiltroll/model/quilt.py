@@ -12,32 +12,8 @@ from quiltroll.geometry import RoofProfile
 from quiltroll.model.bits import _EVEN, _ODD, _SHAFT, _WORLD, GAP_M
 from quiltroll.model.pose import _frame, _quat, _walk_chain
 from quiltroll.model.shaft import _shaft_segments
+from quiltroll.grid import column_lengths_m, column_patch_kg_m2, column_scales  # noqa: F401 -- re-exported
 from quiltroll.scenario import Scenario
-
-def column_scales(q) -> tuple[np.ndarray, np.ndarray]:
-    """Thickness and density multipliers of each column: linear across the width, from
-    ``1 + g/2`` at the left (-x) column to ``1 - g/2`` at the right, g the quilt's gradients."""
-    x = (np.arange(q.n_columns) + 0.5) / q.n_columns - 0.5  # -0.5 .. 0.5 across the width
-    return 1.0 - q.thickness_gradient * x, 1.0 - q.density_gradient * x
-
-
-def column_lengths_m(sc: Scenario) -> np.ndarray:
-    """Fragment lengths [m] of each column, (rows, columns): the scenario's rows scaled to the
-    column's quilt length, ``length_m - d x`` with ``d`` = ``length_difference_m`` and ``x`` the
-    column's centre across the width (-1/2 at the left end, 1/2 at the right)."""
-    q = sc.quilt
-    x = (np.arange(q.n_columns) + 0.5) / q.n_columns - 0.5
-    return np.outer(sc.row_lengths_m, 1.0 - q.length_difference_m * x / q.length_m)
-
-
-def column_patch_kg_m2(q) -> np.ndarray:
-    """Areal mass [kg/m^2] the wet or snow patch adds to each column: ``patch_load_kg_m2`` times
-    the share of the column's width inside the band ``patch_from_m``-``patch_to_m``."""
-    lx = q.column_width_m
-    left = np.arange(q.n_columns) * lx
-    inside = np.clip(np.minimum(left + lx, q.patch_to_m) - np.maximum(left, q.patch_from_m), 0.0, None)
-    return q.patch_load_kg_m2 * inside / lx
-
 
 HARD_SOLIMP = [0.9999, 0.9999, 0.001, 0.5, 2.0]
 """Impedance of the roll core's hinge locks: near 1, so that the solver gives them the force the

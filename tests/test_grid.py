@@ -1,11 +1,11 @@
-"""Rows graded to the roll (quiltroll.grading): lengths, equal angles on the spiral, auto count."""
+"""Rows graded to the roll (quiltroll.grid): lengths, equal angles on the spiral, auto count."""
 
 import math
 
 import numpy as np
 import pytest
 
-from quiltroll import grading, scenario_io
+from quiltroll import grid, scenario_io
 from quiltroll.model import build
 
 R_SHAFT, T, L = 0.033, 0.015, 3.0  # the default: 66 mm shaft, 1.5 cm quilt, 3 m long
@@ -31,13 +31,13 @@ def _angles_on_spiral(boundaries, r_start, thickness, dtheta=1e-4):
 
 
 def test_uniform_rows_are_equal():
-    lengths = grading.row_lengths_m(L, 35, "uniform", R_SHAFT, T)
+    lengths = grid.row_lengths_m(L, 35, "uniform", R_SHAFT, T)
     np.testing.assert_allclose(lengths, 3.0 / 35)
 
 
 def test_roll_rows_span_equal_angles_and_grow_towards_the_ridge():
     n = 48
-    lengths = grading.row_lengths_m(L, n, "roll", R_SHAFT, T)
+    lengths = grid.row_lengths_m(L, n, "roll", R_SHAFT, T)
     assert lengths.sum() == pytest.approx(L, rel=1e-12)
     assert np.all(np.diff(lengths) < 0)  # build order: ridge first, longest
     bounds = np.concatenate([[0.0], np.cumsum(lengths[::-1])])
@@ -53,10 +53,10 @@ def test_roll_rows_span_equal_angles_and_grow_towards_the_ridge():
 @pytest.mark.parametrize("kind", ["uniform", "roll"])
 def test_auto_count_is_the_fewest_rows_within_the_angle(kind):
     phi = math.radians(30.0)
-    n = grading.row_count(L, phi, kind, R_SHAFT, T)
+    n = grid.row_count(L, phi, kind, R_SHAFT, T)
 
     def widest(rows):
-        bounds = grading.boundaries_m(L, rows, kind, R_SHAFT, T)
+        bounds = grid.boundaries_m(L, rows, kind, R_SHAFT, T)
         return _angles_on_spiral(bounds, R_SHAFT + T / 2, T).max()
 
     assert widest(n) <= phi * 1.002

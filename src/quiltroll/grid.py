@@ -1,4 +1,9 @@
-"""Fragment rows along the quilt: uniform, or graded to the roll they wind into.
+"""The quilt's discretisation: its rows along the quilt (uniform, or graded to the roll they wind
+into) and its columns across the width (each column's lengths, thickness and density scales and
+patch load). :class:`quiltroll.scenario.Scenario` counts its rows and their lengths here, and the
+model builder (:mod:`quiltroll.model`) takes every column's values from here.
+
+**Rows.**
 
 A rigid fragment wound onto the roll is a chord of it: it spans an angle ``l / r`` of the spiral,
 so a row that winds onto the small radius near the shaft must be short and one that winds last,
@@ -89,3 +94,28 @@ def row_lengths_m(length_m: float, rows: int, grading: str, shaft_radius_m: floa
     """Fragment lengths (rows,) [m] in build order: from the ridge (row 0) to the shaft."""
     b = boundaries_m(length_m, rows, grading, shaft_radius_m, thickness_m, min_length_m)
     return np.diff(b)[::-1].copy()
+
+
+def column_scales(q) -> tuple[np.ndarray, np.ndarray]:
+    """Thickness and density multipliers of each column: linear across the width, from
+    ``1 + g/2`` at the left (-x) column to ``1 - g/2`` at the right, g the quilt's gradients."""
+    x = (np.arange(q.n_columns) + 0.5) / q.n_columns - 0.5  # -0.5 .. 0.5 across the width
+    return 1.0 - q.thickness_gradient * x, 1.0 - q.density_gradient * x
+
+
+def column_lengths_m(sc) -> np.ndarray:
+    """Fragment lengths [m] of each column of scenario ``sc``, (rows, columns): its rows scaled to the
+    column's quilt length, ``length_m - d x`` with ``d`` = ``length_difference_m`` and ``x`` the
+    column's centre across the width (-1/2 at the left end, 1/2 at the right)."""
+    q = sc.quilt
+    x = (np.arange(q.n_columns) + 0.5) / q.n_columns - 0.5
+    return np.outer(sc.row_lengths_m, 1.0 - q.length_difference_m * x / q.length_m)
+
+
+def column_patch_kg_m2(q) -> np.ndarray:
+    """Areal mass [kg/m^2] the wet or snow patch adds to each column: ``patch_load_kg_m2`` times
+    the share of the column's width inside the band ``patch_from_m``-``patch_to_m``."""
+    lx = q.column_width_m
+    left = np.arange(q.n_columns) * lx
+    inside = np.clip(np.minimum(left + lx, q.patch_to_m) - np.maximum(left, q.patch_from_m), 0.0, None)
+    return q.patch_load_kg_m2 * inside / lx
