@@ -217,7 +217,7 @@ def test_convergence_compares_cases_by_the_step_asked_for_not_the_step_used(tmp_
     st = studies.convergence(tmp_path, base, rows=(10, 15), timesteps=("auto",), gradings=("uniform",),
                              columns=8, jobs=1, duration_s=1.0)
     s_c = st.results["uniform_rows010_dtauto"].summary.to_dict()
-    s_f = st.results["uniform_rows015_dtauto"].summary
+    s_f = st.results["uniform_rows015_dtauto"].summary.to_dict()
     assert s_c["dt_s"] != s_f["dt_s"]  # the case in point: one step asked for, two used
     t = st.table.set_index("case")
     fine = t.loc["uniform_rows015_dtauto"]

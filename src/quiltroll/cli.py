@@ -62,7 +62,9 @@ def _cmd_render(args) -> int:
 
         sc, out = scenario_io.load(src), Path(args.out or "runs/render")
         with StopRequest() as stop:  # a stopped run is rendered as far as it got, then exits 130 / 143
-            res = runfolder.run(sc, out, duration_s=args.duration, should_stop=stop, with_grid_error=False).result
+            # its own pictures below: none from the run's report
+            res = runfolder.run(sc, out, duration_s=args.duration, should_stop=stop, with_grid_error=False,
+                                snapshots=None).result
         if not len(res.channels["t_s"]):
             raise ScenarioError(str(src), f"the run stopped before its first record ({res.summary.stop_reason})")
         rep = render.Replay.from_result(sc, res)

@@ -138,6 +138,8 @@ def run_report(out: Path, sc, res, built=None, snapshots: int | None = 3) -> lis
 
     warnings = []
     pics = ""
+    if snapshots is not None and not 1 <= snapshots <= 3:
+        raise ValueError(f"snapshots must be 1 to 3 or None; got {snapshots}")
     if len(res.channels["t_s"]) and res.states and snapshots is not None:
         rep = render.Replay.from_result(sc, res, built)
         times = tuple(np.linspace(rep.t_s[0], rep.t_s[-1], 3))

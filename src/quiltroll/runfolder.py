@@ -65,7 +65,8 @@ so far (``rows["t_s"]``, ``rows["torque_Nm"]``, ...), about every simulated half
 
 def run(sc: Scenario, out_dir: str | Path, *, duration_s: float | None = None, should_stop=None,
         on_progress: Progress | None = None, checkpoint_every_s: float | None = None,
-        with_grid_error: bool = True, on_start: Callable[[engine.Run], None] | None = None) -> Outcome:
+        with_grid_error: bool = True, on_start: Callable[[engine.Run], None] | None = None,
+        snapshots: int | None = 3) -> Outcome:
     """Simulate ``sc`` (``duration_s``: simulated time, None: until wound) and write its folder.
 
     ``should_stop()`` turning true stops the run at its next record, which is then written with
@@ -73,10 +74,12 @@ def run(sc: Scenario, out_dir: str | Path, *, duration_s: float | None = None, s
     ``OUT/checkpoint.pkl`` that often and at a stop (:mod:`quiltroll.run.checkpoint`).
     ``with_grid_error``: a companion on half the rows runs beside, in a worker process of its own,
     for the summary's ``grid_error`` (:mod:`quiltroll.grid_error`). ``on_start(run)`` is called
-    once the model is built, before the first step (its ``run.st.b.warnings``)."""
-    out = _folder(out_dir)
+    once the model is built, before the first step (its ``run.st.b.warnings``); ``snapshots`` as
+    :func:`write` takes it."""
+    out = _folder(out_dir, "--out")
     run_ = engine.Run(sc, duration_s=duration_s, keep_states=STATE_INTERVAL_S)
-    return _go(run_, out, checkpoint_every_s, should_stop, on_progress, with_grid_error, duration_s, on_start)
+    return _go(run_, out, checkpoint_every_s, should_stop, on_progress, with_grid_error, duration_s, on_start,
+               snapshots)
 
 
 def resume(out_dir: str | Path, *, duration_s: float | None = None, should_stop=None,
@@ -84,23 +87,23 @@ def resume(out_dir: str | Path, *, duration_s: float | None = None, should_stop=
            with_grid_error: bool = True, on_start: Callable[[engine.Run], None] | None = None) -> Outcome:
     """Go on with the run checkpointed in ``out_dir`` (to ``duration_s``, if given), into the same
     folder, checkpointing as it was (or every ``checkpoint_every_s``); otherwise as :func:`run`."""
-    out = _folder(out_dir)
+    out = _folder(out_dir, "--resume")
     run_, every_s = checkpoint.load(out)
     if duration_s is not None:
         run_.set_duration(duration_s)
     return _go(run_, out, checkpoint_every_s or every_s, should_stop, on_progress, with_grid_error, duration_s,
-               on_start)
+               on_start, 3)
 
 
-def _folder(out_dir: str | Path) -> Path:
+def _folder(out_dir: str | Path, option: str) -> Path:
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
-        raise ScenarioError("--out", f"must be a folder (new or existing); {out} is a file")
+        raise ScenarioError(option, f"must be a folder (new or existing); {out} is a file")
     return out
 
 
 def _go(run_: engine.Run, out: Path, every_s, should_stop, on_progress, with_grid_error, duration_s,
-        on_start) -> Outcome:
+        on_start, snapshots) -> Outcome:
     sc = run_.sc
     if on_start is not None:
         on_start(run_)
@@ -120,6 +123,6 @@ def _go(run_: engine.Run, out: Path, every_s, should_stop, on_progress, with_gri
     if side is not None:
         res.summary.grid_error = side.result(res.summary, should_stop or (lambda: False))
     built = run_.st.b
-    warnings = write(out, sc, res, built)
+    warnings = write(out, sc, res, built, snapshots=snapshots)
     warnings += res.summary.warnings[len(built.warnings):]  # found during the run (the shaft's safety)
     return Outcome(out, res, warnings, checkpointed=saver is not None and saver.saved_at_s is not None)

@@ -217,7 +217,7 @@ def chosen(file_conditions: list[conditions.Condition], names: list[str] | None 
     if bad:
         raise ScenarioError("--conditions", f"must name conditions of the scenario or of "
                                             f"{', '.join(conditions.KINDS)}; got {', '.join(bad)}")
-    return [pool[n] for n in names]
+    return [pool[n] for n in dict.fromkeys(names)]  # a name given twice runs once
 
 
 COMPANION = "~half_rows"

@@ -112,9 +112,9 @@ def table2(out_dir: str | Path, base: Scenario, jobs: int = 1, duration_s: float
     ``progress``). Cut short by ``should_stop``, it reports the cases it has; a finding needs both
     of its cases run to the end."""
     wall0 = time.perf_counter()
+    scenarios = {name: base.replace(**overlay) for name, overlay in TABLE2.items()}
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    scenarios = {name: base.replace(**overlay) for name, overlay in TABLE2.items()}
     models: dict = {}
     results = sweep.run_many(scenarios, jobs=jobs, duration_s=duration_s, scheduler=scheduler, should_stop=should_stop,
                        on_done=on_done, progress=progress, pool=pool, models=models)
@@ -216,12 +216,13 @@ def _table2_report(out, base, scenarios, results, table, findings, jobs, wall, s
 
 def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35, 70, 140),
                 timesteps: tuple[float | str, ...] = ("auto", 0.001), gradings: tuple[str, ...] = ("uniform", "roll"),
-                columns: int = 1, jobs: int = 1, duration_s: float | None = None, scheduler: str | None = None,
+                columns: int | None = None, jobs: int = 1, duration_s: float | None = None, scheduler: str | None = None,
                 should_stop=None, on_done=None, progress=None, pool: CasePool | None = None) -> StudyResult:
     """The base scenario at each row grading x rows x time step; how peak and mean torque converge.
 
-    ``columns``: 1 (the default) is one column of full width, exact for a quilt uniform across the
-    width; more is the full grid of them. Every case is checked before any runs.
+    ``columns``: None (the default) keeps the base's; 1 is one column of full width, exact for a
+    quilt uniform across the width (``quiltroll study convergence``'s default); more is the full
+    grid of them. Every case is checked before any runs.
 
     The cases run as :func:`quiltroll.sweep.run_many` runs them; cut short by ``should_stop``, it reports the
     cases it has.
@@ -236,7 +237,8 @@ def convergence(out_dir: str | Path, base: Scenario, rows: tuple[int, ...] = (35
     cases = {f"{g}_rows{r:03d}_dt{'auto' if dt == 'auto' else f'{float(dt) * 1e3:g}ms'}": (g, r, dt)
              for g in gradings for r in rows for dt in timesteps}
     # columns > 1: the full grid of them (grid = "auto" would build one column of full width)
-    base = base.replace(quilt={"columns": columns} | ({"grid": "full"} if columns > 1 else {}))
+    if columns is not None:
+        base = base.replace(quilt={"columns": columns} | ({"grid": "full"} if columns > 1 else {}))
     scenarios = {name: base.replace(quilt={"rows": r, "row_grading": g}, numerics={"timestep_s": dt})
                  for name, (g, r, dt) in cases.items()}
     out = Path(out_dir)

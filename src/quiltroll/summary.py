@@ -37,7 +37,8 @@ class DoubleFigures:
     t_at_min_safety_s: float
 
 
-OPTIONAL = ("mean_theory_bending_torque_Nm", "mean_ratio_to_theory_bending", "release", "energy", "grid",
+OPTIONAL = ("t_at_peak_1s_s", "slope_at_peak_1s_deg", "rolled_at_max_m", "mean_ratio_to_theory",
+            "mean_theory_bending_torque_Nm", "mean_ratio_to_theory_bending", "release", "energy", "grid",
             "grid_error")
 """Fields left out of :meth:`RunSummary.to_dict` while None (a run without them has no such key)."""
 
@@ -112,7 +113,8 @@ class RunSummary:
 
     @classmethod
     def from_dict(cls, data: dict) -> "RunSummary":
-        """A ``summary.json`` read back."""
+        """A ``summary.json`` of this version read back (TypeError if it lacks a figure this version
+        always writes, as one of an older version may)."""
         own = {f.name for f in fields(cls)} - {"double", "extra"}
         double = {f.name for f in fields(DoubleFigures)}
         kw = {k: v for k, v in data.items() if k in own}
