@@ -37,7 +37,7 @@ import numpy as np
 
 from quiltroll import theory
 from quiltroll.model import Built
-from quiltroll.model.quilt import clamped_rows, column_lengths_m, core_turns
+from quiltroll.model.quilt import clamped_rows, column_lengths_m
 from quiltroll.scenario import Scenario
 
 RELEASE_MARGIN_TURNS = 0.5
