@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy import integrate, optimize
 
-from quiltroll import felt_law, roll_model as rm, scenario_io, theory
+from quiltroll import felt_law, roll_model as rm, roll_support as rs, scenario_io, theory
 from quiltroll.geometry import RoofProfile, build_profile
 
 G = 9.81
@@ -91,7 +91,7 @@ def test_stiff_felt_tends_to_the_rigid_corner():
     psi = np.linspace(0.0, 0.8, 4001)
     errors = []
     for ec in (1e5, 1e6, 1e7):
-        sup = rm.support(R, h, psi, 0.0, -3.0, 0.0, 300.0, 2 * h, ec, 0.3, points=2001)
+        sup = rs.support(R, h, psi, 0.0, -3.0, 0.0, 300.0, 2 * h, ec, 0.3, points=2001)
         errors.append(abs(sup["x_c_m"].max() / math.sqrt(2 * R * h + h * h) - 1.0))
     assert errors[0] > errors[1] > errors[2]
     assert errors[2] < 0.01
@@ -102,7 +102,7 @@ def test_cylinder_on_a_winkler_bed():
     Winkler bed of stiffness E_c / t under a parabola carries (E_c / t) (4/3) e b with
     b = sqrt(2 R e): so e = (3 q t / (4 E_c sqrt(2 R)))^(2/3) and b = sqrt(2 R e), by hand."""
     R, t, ec, q = 0.1, 0.03, 5000.0, 0.01   # q [N/m]
-    sup = rm.support(R, 0.0, 1.0, 0.0, -1.0, 0.0, q, t, ec, 0.3, points=4001)
+    sup = rs.support(R, 0.0, 1.0, 0.0, -1.0, 0.0, q, t, ec, 0.3, points=4001)
     e = (3 * q * t / (4 * ec * math.sqrt(2 * R))) ** (2 / 3)
     assert e / t < 2e-3
     assert float(sup["sinkage_m"]) == pytest.approx(e, rel=3e-3)
@@ -200,12 +200,12 @@ def test_converged_by_construction():
     inp, prof = _inputs(sc), build_profile(sc.greenhouse, sc.base_dir)
     base = rm.summarize(rm.roll_up(inp, prof))
     finer = rm.summarize(rm.roll_up(inp, prof, points_per_turn=2 * rm.POINTS_PER_TURN))
-    old = rm.SUPPORT_POINTS, rm.FLAT_POINTS
+    old = rs.SUPPORT_POINTS, rs.FLAT_POINTS
     try:
-        rm.SUPPORT_POINTS, rm.FLAT_POINTS = 2 * old[0] - 1, 2 * old[1] - 1
+        rs.SUPPORT_POINTS, rs.FLAT_POINTS = 2 * old[0] - 1, 2 * old[1] - 1
         dense = rm.summarize(rm.roll_up(inp, prof))
     finally:
-        rm.SUPPORT_POINTS, rm.FLAT_POINTS = old
+        rs.SUPPORT_POINTS, rs.FLAT_POINTS = old
     for other in (finer, dense):
         for key in ("peak_1s_Nm", "mean_torque_Nm"):
             assert other[key] == pytest.approx(base[key], rel=1e-3)
@@ -278,7 +278,7 @@ def test_draping_lengths_by_a_second_method():
         return integrate.quad(lambda x: (p * a / 2 * x - p * x * x / 2) * x / d, 0.0, a)[0]
 
     a = optimize.brentq(lambda a: lift(a) - s, 1e-4, 1.0)
-    assert float(rm.draping_length_m(d, h, math.inf, s, p)) == pytest.approx(a, rel=1e-6)
+    assert float(rs.draping_length_m(d, h, math.inf, s, p)) == pytest.approx(a, rel=1e-6)
 
     ec = 5000.0
     k = ec / h
@@ -295,7 +295,7 @@ def test_draping_lengths_by_a_second_method():
     w = sol.sol(x)[0]
     i = int(np.argmax(np.sign(w) != np.sign(w[0])))
     zero = x[i - 1] - w[i - 1] * (x[i] - x[i - 1]) / (w[i] - w[i - 1])
-    on_felt = float(rm.draping_length_m(d, h, ec, s, 1e12))   # a huge pressure: the felt's length rules
+    on_felt = float(rs.draping_length_m(d, h, ec, s, 1e12))   # a huge pressure: the felt's length rules
     assert on_felt == pytest.approx(4.0 * zero / 3.0, rel=2e-3)
 
 
@@ -306,9 +306,9 @@ def test_the_bed_carries_the_load(radius, load, bed, ec):
     rule on a grid 1600x finer, carries the roll's load to 1e-3 (a step in the patch or not; the
     12 Newton steps of before left it 3-4 % short on the first case)."""
     for step in (0.0, 0.015):
-        sup = rm.support(radius, step, 0.05, 0.0, -3.0, 0.05, load, bed, ec, 0.3, points=4001)
+        sup = rs.support(radius, step, 0.05, 0.0, -3.0, 0.05, load, bed, ec, 0.3, points=4001)
         psi = np.linspace(-0.6, 0.6, 200001)
-        surf = rm._surface(psi, radius, step, 0.05, 0.0, -3.0, 0.05)
+        surf = rs._surface(psi, radius, step, 0.05, 0.0, -3.0, 0.05)
         xi, low = surf * np.sin(psi), surf * np.cos(psi)
         p = felt_law.pressure_Pa((low - float(sup["rise_m"])) / bed, ec, 0.3)
         assert integrate.trapezoid(p, xi) == pytest.approx(load, rel=1e-3)

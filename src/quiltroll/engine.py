@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from quiltroll import roll_model, theory
+from quiltroll import roll_figures, roll_model, theory
 from quiltroll.drive import RAMP_S
 from quiltroll.model import Built, build
 from quiltroll.provenance import versions
@@ -143,7 +143,7 @@ class Run:
         channels = roll_model.on_records(channels, sc)
         summary = RunSummary(**roll_summary(channels, sc.numerics.record_interval_s), **self._run_figures(channels))
         try:  # the second method must not cost a finished run its results
-            summary.roll_model = roll_model.compared(roll_model.figures(sc), summary)
+            summary.roll_model = roll_figures.compared(roll_model.figures(sc), summary)
         except Exception as exc:  # noqa: BLE001 -- reported, the run's own figures kept
             summary.roll_model = None
             summary.warnings.append(f"the semi-analytic roll failed ({type(exc).__name__}: {exc})")

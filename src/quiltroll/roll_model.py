@@ -31,12 +31,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from quiltroll import felt_law, theory
-from quiltroll.roll_figures import compared, quasi_static, summarize  # noqa: F401 -- re-exported
-from quiltroll.roll_support import (  # noqa: F401 -- re-exported: the roll's support
-    FLAT_POINTS, NEWTON_STEPS, NEWTON_TOL, SUPPORT_POINTS, _ramp, _surface, draping_length_m, layer_pressure_Pa,
-    rigid_step_lever_m, support,
-)
+from quiltroll import felt_law, roll_support, theory
+from quiltroll.roll_figures import quasi_static, summarize
+from quiltroll.roll_support import _surface, draping_length_m, layer_pressure_Pa, support
 
 G = theory.G_M_S2
 
@@ -229,7 +226,7 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
     ec, b = inp.compression_modulus_Pa, inp.compression_exponent
     r = midline_radius_m(inp, theta, turns)
     # the patch without the step (cheaply, for the channels), and with it where a step is within reach
-    flat = support(r_surf, 0.0, 1.0, 0.0, -1.0, 0.0, load, foundation, ec, b, points=FLAT_POINTS)
+    flat = support(r_surf, 0.0, 1.0, 0.0, -1.0, 0.0, load, foundation, ec, b, points=roll_support.FLAT_POINTS)
     x_c = np.zeros_like(r)
     half, sink, rise = flat["half_width_m"].copy(), flat["sinkage_m"].copy(), flat["rise_m"].copy()
     if inp.step:

@@ -86,7 +86,7 @@ class RunSummary:
     mean_theory_bending_torque_Nm: float | None = None
     mean_ratio_to_theory_bending: float | None = None
     roll_model: dict | None = None
-    """The semi-analytic roll's figures and the run's over them (:func:`quiltroll.roll_model.compared`)."""
+    """The semi-analytic roll's figures and the run's over them (:func:`quiltroll.roll_figures.compared`)."""
     release: dict | None = None
     energy: dict | None = None
     double: DoubleFigures | None = None
