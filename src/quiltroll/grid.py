@@ -96,10 +96,16 @@ def row_lengths_m(length_m: float, rows: int, grading: str, shaft_radius_m: floa
     return np.diff(b)[::-1].copy()
 
 
+def column_across(q) -> np.ndarray:
+    """Each built column's centre across the width, as a fraction of it: -1/2 at the left end
+    (-x), 1/2 at the right."""
+    return (np.arange(q.n_columns) + 0.5) / q.n_columns - 0.5
+
+
 def column_scales(q) -> tuple[np.ndarray, np.ndarray]:
     """Thickness and density multipliers of each column: linear across the width, from
     ``1 + g/2`` at the left (-x) column to ``1 - g/2`` at the right, g the quilt's gradients."""
-    x = (np.arange(q.n_columns) + 0.5) / q.n_columns - 0.5  # -0.5 .. 0.5 across the width
+    x = column_across(q)
     return 1.0 - q.thickness_gradient * x, 1.0 - q.density_gradient * x
 
 
@@ -108,7 +114,7 @@ def column_lengths_m(sc) -> np.ndarray:
     column's quilt length, ``length_m - d x`` with ``d`` = ``length_difference_m`` and ``x`` the
     column's centre across the width (-1/2 at the left end, 1/2 at the right)."""
     q = sc.quilt
-    x = (np.arange(q.n_columns) + 0.5) / q.n_columns - 0.5
+    x = column_across(q)
     return np.outer(sc.row_lengths_m, 1.0 - q.length_difference_m * x / q.length_m)
 
 

@@ -36,8 +36,9 @@ import mujoco
 import numpy as np
 
 from quiltroll import theory
+from quiltroll.grid import column_lengths_m
 from quiltroll.model import Built
-from quiltroll.model.quilt import clamped_rows, column_lengths_m
+from quiltroll.model.quilt import clamped_rows
 from quiltroll.scenario import Scenario
 
 RELEASE_MARGIN_TURNS = 0.5

@@ -18,8 +18,9 @@ import tomli_w
 
 from quiltroll import grid
 from quiltroll.errors import ScenarioError
+from quiltroll.scenario_fields import check_value
 from quiltroll.scenario_sections import (  # noqa: F401 -- the sections, re-exported
-    AUTO, check_value, MAX_FRAGMENTS, MIN_ROW_PER_THICKNESS, MIN_THICKNESS_M, SECTIONS, Contact, Control, Drive, Frame,
+    AUTO, MAX_FRAGMENTS, MIN_ROW_PER_THICKNESS, MIN_THICKNESS_M, SECTIONS, Contact, Control, Drive, Frame,
     Greenhouse, Machine, Motor, Numerics, Quilt, Shaft, Theory,
 )
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from quiltroll.scenario_fields import AUTO, _c, _f, _i, _s, check_value  # noqa: F401 -- re-exported
+from quiltroll.scenario_fields import AUTO, _c, _f, _i, _s
 
 
 MIN_ROW_PER_THICKNESS = {"box": 1.0, "round": 0.25}

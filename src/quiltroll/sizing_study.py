@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -254,8 +255,8 @@ def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition],
             continue
         res, sc = results[c.name], scs[c.name]
         runfolder.write(out / c.name, sc, res, title=c.name, snapshots=None)
-        plots.save(plots.torque_figure(res.channels, title=f"{c.name}: drive torque",
-                                       theory=theory.theory_curve(sc)), out / f"torque_{c.name}.png")
+        with atomic.replacing(out / f"torque_{c.name}.png") as tmp:  # the run folder's figure, beside the table
+            shutil.copyfile(out / c.name / "torque.png", tmp)
         key = f"{c.name}{COMPANION}"
         coarse_row = condition_row(coarse[key], c, results[key]) if key in results else None
         row = with_grid_error(condition_row(sc, c, res), coarse_row, sc.n_rows,

@@ -21,13 +21,13 @@ import numpy as np
 
 from quiltroll.felt_contact import face_compliance
 from quiltroll.geometry import build_profile
+from quiltroll.grid import column_lengths_m, column_scales
 from quiltroll.model.bits import GAP_M
 from quiltroll.model.built import Built
 from quiltroll.model.bushings import _bushings, coordinate_inverse_mass, coupled_omega_max
 from quiltroll.model.double import _add_double_machine
 from quiltroll.model.options import DT_MAX_S, DT_SAFETY, _timestep, finish_options, set_options
-from quiltroll.model.quilt import (_add_quilt, _implicit_hinge_springs, clamped_rows, column_lengths_m, planar_quilt,
-                                   column_scales, free_end)
+from quiltroll.model.quilt import _add_quilt, _implicit_hinge_springs, clamped_rows, free_end, planar_quilt
 from quiltroll.model.roof import _roof_geom
 from quiltroll.model.shaft import _add_drive, _add_shaft, shaft_joint_stiffness
 from quiltroll.scenario import Scenario

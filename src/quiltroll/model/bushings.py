@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 
 from quiltroll.bushing import BushingSet, stiffness_diagonal
-from quiltroll.model.quilt import column_lengths_m
+from quiltroll.grid import column_lengths_m
 from quiltroll.scenario import Scenario
 
 def _bushing_jacobian(model: mujoco.MjModel, data: mujoco.MjData, body_i: np.ndarray,

@@ -12,7 +12,7 @@ from quiltroll.geometry import RoofProfile
 from quiltroll.model.bits import _EVEN, _ODD, _SHAFT, _WORLD, GAP_M
 from quiltroll.model.pose import _frame, _quat, _walk_chain
 from quiltroll.model.shaft import _shaft_segments
-from quiltroll.grid import column_lengths_m, column_patch_kg_m2, column_scales  # noqa: F401 -- re-exported
+from quiltroll.grid import column_lengths_m, column_patch_kg_m2, column_scales
 from quiltroll.scenario import Scenario
 
 HARD_SOLIMP = [0.9999, 0.9999, 0.001, 0.5, 2.0]
