@@ -9,7 +9,7 @@ import argparse
 import math
 import os
 
-from quiltroll import scenario
+from quiltroll import scenario_sections as sections  # the fields alone: no numpy at start-up
 from quiltroll.errors import one_line
 
 
@@ -63,7 +63,7 @@ def _name_list(text: str) -> tuple[str, ...]:
 
 
 def _grading_list(text: str) -> tuple[str, ...]:
-    allowed = scenario.choices("quilt", "row_grading")
+    allowed = sections.choices("quilt", "row_grading")
     values = tuple(v.strip() for v in text.split(",") if v.strip())
     bad = [v for v in values if v not in allowed]
     if bad or not values:
@@ -111,7 +111,7 @@ def parser(description: str) -> argparse.ArgumentParser:
                     help="simulated time per case [s] (default: until wound; deviation: 60)")
     st.add_argument("--scheduler", metavar="ADDRESS",
                     help="run the cases on a Dask cluster (scheduler address, e.g. tcp://host:8786) instead of --jobs")
-    st.add_argument("--grid", choices=[g for g in scenario.choices("quilt", "grid") if g != scenario.AUTO],
+    st.add_argument("--grid", choices=[g for g in sections.choices("quilt", "grid") if g != sections.AUTO],
                     default="reduced",
                     help="table2: quilt grid of every case (default: reduced, one column of full width; "
                          "the cases are symmetric across the width)")

@@ -21,7 +21,7 @@ from quiltroll.errors import ScenarioError
 from quiltroll.scenario_fields import check_value
 from quiltroll.scenario_sections import (  # noqa: F401 -- the sections, re-exported
     AUTO, MAX_FRAGMENTS, MIN_ROW_PER_THICKNESS, MIN_THICKNESS_M, SECTIONS, Contact, Control, Drive, Frame,
-    Greenhouse, Machine, Motor, Numerics, Quilt, Shaft, Theory,
+    Greenhouse, Machine, Motor, Numerics, Quilt, Shaft, Theory, choices,
 )
 
 if TYPE_CHECKING:
@@ -85,12 +85,6 @@ class Scenario:
         if d["greenhouse"]["profile_csv"]:
             d["greenhouse"]["profile_csv"] = str(Path(self.base_dir, d["greenhouse"]["profile_csv"]).resolve())
         return tomli_w.dumps(d)
-
-
-def choices(section: str, key: str) -> tuple[str, ...]:
-    """The values a choice field ``section.key`` allows (``quilt.row_grading``: uniform, roll)."""
-    meta = {f.name: f.metadata for f in fields(SECTIONS[section])}[key]
-    return tuple(meta["choices"])
 
 
 def check_field(section: str, key: str, value: Any) -> Any:

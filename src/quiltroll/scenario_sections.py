@@ -4,7 +4,7 @@ and unit as metadata, which :mod:`quiltroll.scenario` checks a value against.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 from quiltroll.scenario_fields import AUTO, _c, _f, _i, _s
 
@@ -341,3 +341,9 @@ SECTIONS: dict[str, type] = {
     "greenhouse": Greenhouse, "quilt": Quilt, "shaft": Shaft, "drive": Drive, "machine": Machine,
     "motor": Motor, "frame": Frame, "control": Control, "contact": Contact, "numerics": Numerics, "theory": Theory,
 }
+
+
+def choices(section: str, key: str) -> tuple[str, ...]:
+    """The values a choice field ``section.key`` allows (``quilt.row_grading``: uniform, roll)."""
+    meta = {f.name: f.metadata for f in fields(SECTIONS[section])}[key]
+    return tuple(meta["choices"])
