@@ -66,6 +66,7 @@ def _dump(overlay: dict) -> str:
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(overlays())
+@example({"greenhouse": {"profile_csv": "auto"}})  # loaded, and saved as an absolute path it never was
 def test_fuzzed_scenarios_load_or_are_refused(tmp_path_factory, overlay):
     """A scenario that loads holds every value the file gave (an int where a float is asked, as a
     float) and survives a save and reload unchanged; one refused says why in one line."""

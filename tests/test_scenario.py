@@ -61,6 +61,7 @@ def test_resolved_scenario_roundtrips(tmp_path, default_scenario):
     ({"quilt": {"width_m": 4.0}}, "quilt.width_m", "greenhouse.length_m"),
     ({"numerics": {"timestep_s": "fast"}}, "numerics.timestep_s", '"auto"'),
     ({"greenhouse": {"profile": "points"}}, "greenhouse.profile_csv", "required"),
+    ({"greenhouse": {"profile_csv": "auto"}}, "greenhouse.profile_csv", 'unless profile = "points"'),
 ])
 def test_bad_values_name_field_and_range(overlay, field, text):
     with pytest.raises(ScenarioError) as exc:

@@ -149,6 +149,10 @@ def _check_consistency(sc: Scenario) -> None:
     q, gh = sc.quilt, sc.greenhouse
     if gh.profile == "points" and not gh.profile_csv:
         raise ScenarioError("greenhouse.profile_csv", 'is required when profile = "points"')
+    if gh.profile != "points" and gh.profile_csv:
+        # an ignored file name would be saved as a path it never was (dumps resolves it)
+        raise ScenarioError("greenhouse.profile_csv",
+                            f'must be "" unless profile = "points" (profile is "{gh.profile}"); got {gh.profile_csv!r}')
     if q.width_m > gh.length_m + 1e-12:
         raise ScenarioError("quilt.width_m", f"must be in (0, {gh.length_m}] (greenhouse.length_m); got {q.width_m}")
     prof = build_profile(gh, sc.base_dir)
