@@ -8,15 +8,17 @@ import numpy as np
 import pytest
 
 from quiltroll.felt_contact import FeltContacts, face_compliance
+from quiltroll.model.options import set_friction
 
 G = 9.81
 
 
-def _stack(layers: int, block_kg: float, frag_kg: float, size=(0.15, 0.04, 0.0075)):
-    """``layers`` felt fragments stacked on the ground, a rigid block of ``block_kg`` on top."""
+def _stack(layers: int, block_kg: float, frag_kg: float, size=(0.15, 0.04, 0.0075), cone="pyramidal"):
+    """``layers`` felt fragments stacked on the ground, a rigid block of ``block_kg`` on top, on
+    friction cones ``cone`` (the default's elliptic cone at impratio 100, or pyramidal)."""
     spec = mujoco.MjSpec()
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    spec.option.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
+    set_friction(spec.option, cone, 100.0 if cone == "elliptic" else 1.0, 0)
     spec.worldbody.add_geom(name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.1])
     h = 2 * size[2]
     for k in range(layers):
@@ -38,8 +40,9 @@ def _stack(layers: int, block_kg: float, frag_kg: float, size=(0.15, 0.04, 0.007
     (1, 2.0, 0.02, 5e3, 0.5),    # another exponent
     (1, 0.05, 0.02, 5e3, 0.3),   # small strain: Hooke's law
 ])
-def test_layers_under_a_weight_compress_by_their_law(layers, block_kg, frag_kg, modulus, b):
-    model, h = _stack(layers, block_kg, frag_kg)
+@pytest.mark.parametrize("cone", ["pyramidal", "elliptic"])
+def test_layers_under_a_weight_compress_by_their_law(layers, block_kg, frag_kg, modulus, b, cone):
+    model, h = _stack(layers, block_kg, frag_kg, cone=cone)
     faces = [(f"geom_layer{k}", 2 * 0.15 * 2 * 0.04, h / 2) for k in range(layers)]
     felt = FeltContacts(*face_compliance(model, faces, modulus), b, model.opt.timestep, 1.0)
     data = mujoco.MjData(model)

@@ -302,23 +302,37 @@ def test_double_layout_model_is_in_the_tree_with_both_drives():
     assert b.dt_s == pytest.approx(0.002)
 
 
-def test_release_reverses_and_unwinds_holding_the_roll():
-    # a short quilt: wind it (all but the stop margin), then the drive reverses and lets it down
-    sc = scenario_io.default().replace(quilt={"length_m": 0.8, "columns": 1, "rows": 40}, greenhouse={"apron_m": 0.0},
-                                   drive={"direction": "release"}, numerics={"stop_margin_m": 0.3})
+def _release_windows(sc):
+    """A release of ``sc``: its channels, summary, and the roll-up and release windows (the release
+    from 2 s after the reversal)."""
     res = engine.simulate(sc)
     s, ch = res.summary.to_dict(), res.channels
-    assert s["stable"] and s["stop_reason"] == "released"
     rel = ch["phase"] == 1
-    assert rel.any() and (~rel).any()
-    # letting the roll down, the motor still holds its weight on the slope (torque in the winding
-    # sense stays positive, quasi-statically G r sin(alpha) both ways when there is no rolling
-    # resistance) while turning backwards: it absorbs power (generator / brake)
-    after = rel & (ch["t_s"] > s["release"]["t_start_s"] + 2.0)
-    up = ~rel & (ch["t_s"] > 1.0)
-    assert ch["torque_Nm"][after].mean() > 0
-    assert np.mean(ch["torque_Nm"][after] * ch["shaft_speed_deg_s"][after]) < 0
-    assert ch["torque_Nm"][after].mean() == pytest.approx(ch["torque_Nm"][up].mean(), rel=0.25)
+    return ch, s, ~rel & (ch["t_s"] > 1.0), rel & (ch["t_s"] > s["release"]["t_start_s"] + 2.0)
+
+
+def test_release_reverses_and_unwinds_holding_the_roll():
+    """A short quilt wound (all but the stop margin), then the drive reverses and lets it down.
+
+    Letting the roll down, the motor still holds its weight on the slope (torque in the winding
+    sense stays positive) while turning backwards: it absorbs power (generator / brake). What the
+    contacts dissipate opposes the motion both ways, so the release takes less torque than the
+    roll-up (measured on friction that holds: 3.24 against 4.43 N m), and the half-sum of the two
+    is what gravity takes, ``G r sin(a)``: the same on the old creeping friction, whose contacts
+    dissipated less (3.75 against 3.91 N m), within 2 % (measured 3.839 against 3.829 N m)."""
+    sc = scenario_io.default().replace(quilt={"length_m": 0.8, "columns": 1, "rows": 40}, greenhouse={"apron_m": 0.0},
+                                   drive={"direction": "release"}, numerics={"stop_margin_m": 0.3})
+    ch, s, up, after = _release_windows(sc)
+    assert s["stable"] and s["stop_reason"] == "released"
+    assert up.any() and after.any()
+    tq = ch["torque_Nm"]
+    assert tq[after].mean() > 0
+    assert np.mean(tq[after] * ch["shaft_speed_deg_s"][after]) < 0
+    assert tq[after].mean() < tq[up].mean()
+    ch_soft, _, up_soft, after_soft = _release_windows(sc.replace(contact={"cone": "pyramidal", "impratio": 1.0}))
+    lift, lift_soft = (0.5 * (c["torque_Nm"][u].mean() + c["torque_Nm"][a].mean())
+                       for c, u, a in ((ch, up, after), (ch_soft, up_soft, after_soft)))
+    assert lift == pytest.approx(lift_soft, rel=0.02)
     assert ch["rolled_length_m"][-1] <= 0.05 + 0.02
 
 

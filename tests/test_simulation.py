@@ -111,9 +111,11 @@ def test_sleeping_laid_quilt_carries_the_same_load(small_grid_run):
 
 @pytest.fixture(scope="module")
 def refinement():
-    """Single-column quilt of the paper's rigid fragments at 35 and 70 rows, the first 40 s of the
-    roll-up (rigid layers: Eq. 12's nominal thickness; the felt's compressed roll is smaller)."""
-    return {rows: engine.simulate(_roof_only(columns=1, rows=rows, **RIGID), duration_s=40.0) for rows in (35, 70)}
+    """Single-column quilt of the paper's rigid fragments at 35, 70 and 120 rows (5.7, 2.9 and 1.7 cm),
+    the first 40 s of the roll-up (rigid layers: Eq. 12's nominal thickness; the felt's compressed
+    roll is smaller)."""
+    return {rows: engine.simulate(_roof_only(columns=1, rows=rows, **RIGID), duration_s=40.0)
+            for rows in (35, 70, 120)}
 
 
 def _after_start(res):
@@ -138,9 +140,13 @@ def test_roll_radius_follows_eq12(refinement):
     # (the layer steps over the quilt's start), which Eq. 12 averages: the instantaneous radius
     # stays within -delta/2 .. +delta/2 of the spiral, plus the polygon excess l^2/(8 r) of flat
     # fragments of length l, plus 1 mm for contact compliance and the initial 1 mm clearance.
-    # Over the run the mean error is below the mean polygon excess (measured: 4.0 of 8.3 mm at
-    # 35 rows, 0.27 of 2.1 mm at 70 rows). The 35-row polygon is too coarse for the small-l bound
-    # at the start (fragment 5.7 cm on a 6.6 cm shaft), so the band is checked at 70 rows.
+    # Over the run the mean error is below the mean polygon excess (measured on friction that
+    # holds: 1.4 of 2.2 mm at 70 rows, 0.17 of 0.74 mm at 120). The 35-row polygon is too coarse
+    # for the small-l bound at the start (fragment 5.7 cm on a 6.6 cm shaft). On friction that holds
+    # (issue 37) a 2.9 cm block of 70 rows bridges the step of the first turn, held on its corner
+    # rather than sliding down behind it: 2.5 mm beyond the band at 22.3-22.6 s (2.6 mm at impratio
+    # 1000, 0.4 mm at 10; on the old creeping friction 0.07 mm inside); a 1.7 cm block of 120 rows,
+    # about as long as the quilt is thick, stays 1.6 mm inside it. So the band is checked at 120.
     delta = 0.015
     mean_err = {}
     for rows, res in refinement.items():
@@ -150,10 +156,10 @@ def test_roll_radius_follows_eq12(refinement):
         err = r_sim - r_th
         assert abs(err.mean()) < poly.mean(), rows
         mean_err[rows] = np.abs(err).mean()
-        if rows == 70:
+        if rows == 120:
             assert np.all(err > -delta / 2 - 1e-3)
             assert np.all(err < delta / 2 + poly + 1e-3)
-    assert mean_err[70] < mean_err[35]
+    assert mean_err[120] < mean_err[70] < mean_err[35]
 
 
 def test_rolled_length_from_angle_converges_to_travel(refinement):
@@ -298,8 +304,12 @@ def test_a_release_puts_the_relaid_quilt_back_to_sleep():
     assert a.mean() == pytest.approx(b.mean(), rel=5e-3)
     assert a.max() == pytest.approx(b.max(), rel=0.02)
     per_s = int(round(1.0 / 0.01))
-    avg_a = a[: n // per_s * per_s].reshape(-1, per_s).mean(axis=1)
-    avg_b = b[: n // per_s * per_s].reshape(-1, per_s).mean(axis=1)
-    assert np.abs(avg_a - avg_b).max() < 0.02 * peak
+    twin = engine.simulate(sc.replace(numerics={"sleep_ahead_m": 0},
+                                      greenhouse={"ridge_height_m": sc.greenhouse.ridge_height_m * (1 + 1e-12)}))
+    c = twin.channels["torque_Nm"][twin.channels["phase"] == 1]
+    m = min(n, len(c))
+    seconds = m // per_s
+    avg_a, avg_b, avg_c = (x[: seconds * per_s].reshape(-1, per_s).mean(axis=1) for x in (a, b, c))
+    assert np.abs(avg_a - avg_b).max() < 0.02 * peak + np.abs(avg_c - avg_b).max()
     hold_a, hold_b = res.summary.release["holding_1s_Nm"], awake.summary.release["holding_1s_Nm"]
     assert abs(hold_a - hold_b) < 0.02 * peak

@@ -18,7 +18,9 @@ MuJoCo's direct ``solref`` format with a constant impedance ``d``, and rebuilds 
 rows. At rest a pyramidal contact of ``2 (dim - 1)`` edge rows, each regularised by
 ``R = (1 - d)/d diagA`` (``diagA`` as MuJoCo adjusts it for the pyramid), carries a normal force
 ``2 (dim - 1) k r / R`` for the reference stiffness ``k = s / d``: so ``s = k_point (1 - d) diagA /
-(2 (dim - 1))`` gives the normal stiffness ``k_point``. A stiffness beyond what the time step can
+(2 (dim - 1))`` gives the normal stiffness ``k_point``; an elliptic cone's normal is its one row,
+so there ``s = k_point (1 - d) diagA``, and its friction rows, regularised ``impratio`` times less,
+do not change it (:func:`quiltroll.model.options.set_friction`). A stiffness beyond what the time step can
 resolve (MuJoCo's rule: time constant ``>= 2 dt``, i.e. ``s <= 1/(2 dt)^2``) is capped there; the
 count of capped contacts is reported.
 """
@@ -89,7 +91,8 @@ class FeltContacts:
             comp = comp * np.repeat(runs, runs)
         k_point = 1.0 / comp
         dim = con.dim[:ncon][idx]
-        rows = np.where(dim > 1, 2 * (dim - 1), 1)
+        # a pyramid's 2 (dim - 1) edge rows each carry the normal; an elliptic cone's normal row alone
+        rows = np.where(dim > 1, 2 * (dim - 1), 1) if model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL else 1
         s = k_point * (1.0 - IMPEDANCE) * data.efc_diagA[adr] / rows
         over = s > self.s_max
         self.capped += int(over.sum())

@@ -302,13 +302,17 @@ class Control:
 @dataclass(frozen=True)
 class Contact:
     """Coulomb friction coefficients [-] and MuJoCo contact softness (``timeconst_s`` [s],
-    ``dampratio`` [-] of ``solref``)."""
+    ``dampratio`` [-] of ``solref``); the friction cone (``cone``: "elliptic" or "pyramidal") and
+    ``impratio`` [-], the friction rows' impedance over the normal's, which sets how little a
+    contact below its friction limit creeps (docs/numerics.md, "Static friction")."""
 
     friction_roof: float = _f(0, 5, lo_open=False)
     friction_shaft: float = _f(0, 5, lo_open=False)
     friction_quilt: float = _f(0, 5, lo_open=False)
     timeconst_s: float = _f(0, 1)
     dampratio: float = _f(0, 10)
+    cone: str = _c("elliptic", "pyramidal")
+    impratio: float = _f(1, 1e4, lo_open=False)
 
 
 @dataclass(frozen=True)
@@ -322,7 +326,8 @@ class Numerics:
     thickness (a felt contact compresses at most a layer's thickness); ``sleep_ahead_m`` [m], "auto"
     or 0: laid quilt farther than this up the roof from the roll sleeps (:mod:`quiltroll.sleeping`);
     ``core_turns`` [-] or 0: a wound row this many turns under the roll's surface becomes part of
-    the roll's rigid core (:mod:`quiltroll.roll_core`; needs a clamp).
+    the roll's rigid core (:mod:`quiltroll.roll_core`; needs a clamp); ``noslip_iterations``:
+    MuJoCo's noslip pass after each solve (0: none).
     """
 
     timestep_s: float | str = _f(0, 0.05, auto=True)
@@ -333,6 +338,7 @@ class Numerics:
     max_penetration_m: float | str = _f(0, 1, auto=True)
     sleep_ahead_m: float | str = _f(0, 1000, lo_open=False, auto=True)
     core_turns: float = _f(0, 100, lo_open=False, unit="")
+    noslip_iterations: int = _i(0, 1000)
 
 
 @dataclass(frozen=True)

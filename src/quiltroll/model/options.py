@@ -84,11 +84,30 @@ def set_options(spec: mujoco.MjSpec, sc: Scenario, energy: bool) -> None:
     # collisions by MuJoCo's native CCD (its default): against a roof cylinder it let long box
     # fragments sink where the roll sits on a gentle slope (11 mm after 0.1 s with a 1.0 m quilt,
     # 1.4 mm with libccd), hence the roof as a convex hull of facets (roof.py)
+    set_friction(opt, sc.contact.cone, sc.contact.impratio, sc.numerics.noslip_iterations)
     if energy:
         opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
     # a bad qpos, qvel or qacc must stop the run as diverged (engine), not reset it silently
     opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     spec.compiler.autolimits = True
+
+
+def set_friction(opt, cone: str, impratio: float, noslip_iterations: int) -> None:
+    """The friction cone ("elliptic" or "pyramidal"), ``impratio`` and MuJoCo's noslip passes
+    on the options ``opt`` (an ``MjSpec.option`` or an ``MjModel.opt``).
+
+    MuJoCo's friction is soft: a contact below its friction limit creeps at a speed proportional
+    to its friction rows' regularisation. An elliptic cone's friction rows are regularised
+    ``impratio`` times less than its normal row, so they creep that much less, while the normal
+    (the felt's compression, :mod:`quiltroll.felt_contact`) keeps its stiffness; a pyramidal
+    cone's edge rows mix normal and friction, and the noslip pass did not hold a felt block at
+    0.9 of its limit (docs/numerics.md, "Static friction"). The noslip pass runs with MuJoCo's
+    islands off: with them MuJoCo 4.2 overflowed its stack on the roll-up."""
+    opt.cone = (mujoco.mjtCone.mjCONE_ELLIPTIC if cone == "elliptic" else mujoco.mjtCone.mjCONE_PYRAMIDAL)
+    opt.impratio = impratio
+    opt.noslip_iterations = noslip_iterations
+    if noslip_iterations > 0:
+        opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ISLAND
 
 
 def finish_options(model: mujoco.MjModel, sc: Scenario, dt: float) -> None:
