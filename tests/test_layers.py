@@ -17,7 +17,7 @@ LAYERS: list[tuple[str, set[str]]] = [
                      "scenario_fields", "scenario_sizing", "scenario_sections", "drive", "motors", "gearbox", "tubes", "machine", "bushing", "felt_law", "summary", "result", "run",
                      "run.ledger", "run.stops", "web"}),
     ("scenario", {"geometry", "theory", "grid", "scenario", "conditions", "scenario_io", "sizing", "drive_design"}),
-    ("physics and the run", {"felt_contact", "roll_support", "roll_figures", "roll_model", "model", "model.bits",
+    ("physics and the run", {"felt_contact", "roll_support", "roll_layers", "roll_figures", "roll_model", "model", "model.bits",
                              "model.build", "model.built", "model.bushings", "model.double", "model.options",
                              "model.pose", "model.quilt", "model.roof", "model.shaft", "roll_core", "sleeping",
                              "run.stepper", "run.probes", "run.summary", "run.checkpoint", "engine",

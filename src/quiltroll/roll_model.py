@@ -31,9 +31,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from quiltroll import felt_law, roll_support, theory
+from quiltroll import roll_support, theory
 from quiltroll.roll_figures import quasi_static, summarize
-from quiltroll.roll_support import _surface, draping_length_m, layer_pressure_Pa, support
+from quiltroll.roll_layers import compressed_layers, layer_drapes, winding_tensions_N_m
+from quiltroll.roll_support import _surface, support
 
 G = theory.G_M_S2
 
@@ -64,7 +65,11 @@ class RollInputs:
     (as rigid fragments, which do not spread the load with depth, press them); ``speed_rad_s`` drive speed [rad/s]; ``start_s`` time of
     the start (half the speed ramp) [s]; ``stop_margin_m`` quilt left unwound [m]; ``lifts``
     whether the pickup and curvature lifts count; ``step`` whether the layer's step is climbed
-    once per turn (else its work is spread evenly)."""
+    once per turn (else its work is spread evenly); ``winding_tension_N_m`` the tension each
+    turn is wound with, held by every turn after (None: the layers carry their weight only;
+    :func:`quiltroll.roll_layers.compressed_layers`); ``drape`` the step's ramp from the layers'
+    bending in each turn alone (``"local"``) or carried outward as an angle (``"angle"``,
+    :func:`quiltroll.roll_layers.layer_drapes`)."""
 
     width_m: float
     quilt_length_m: float
@@ -86,10 +91,12 @@ class RollInputs:
     bed: str = "outer"
     lifts: bool = True
     step: bool = True
+    winding_tension_N_m: tuple[float, ...] | None = None
+    drape: str = "local"
 
     def __post_init__(self):
         for name, allowed in (("draping", ("stack", "layer")), ("drive_frame", ("world", "track")),
-                              ("bed", ("outer", "stack"))):
+                              ("bed", ("outer", "stack")), ("drape", ("local", "angle"))):
             if getattr(self, name) not in allowed:
                 raise ValueError(f"RollInputs.{name} must be one of {allowed}; got {getattr(self, name)!r}")
         if not 0.0 <= self.stop_margin_m < self.quilt_length_m:
@@ -120,28 +127,6 @@ class RollInputs:
         return replace(self, compression_modulus_Pa=math.inf, draping_length_m=0.0)
 
 
-def compressed_layers(inp: RollInputs, turns: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The compressed spiral, layer by layer: for turns ``n = 0 .. turns-1`` the radius ``R_n`` [m] of
-    the surface layer ``n`` is wound onto, its thickness ``h_n`` [m] under :func:`layer_pressure_Pa`
-    (the felt law, :func:`quiltroll.felt_law.strain`) and the quilt wound before it ``S_n`` [m].
-    A turn winds ``2 pi (R_n + h_n / 2)`` of quilt (its midline). A rigid quilt keeps ``h``."""
-    r = np.empty(turns + 1)
-    h = np.empty(turns)
-    s = np.empty(turns + 1)
-    r[0], s[0] = inp.shaft_radius_m, 0.0
-    for n in range(turns):
-        if math.isfinite(inp.compression_modulus_Pa):
-            inner = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * s[n]) * G
-            p = layer_pressure_Pa(inner, r[n] + 0.5 * inp.thickness_m, inp.width_m)
-            eps = felt_law.strain(p, inp.compression_modulus_Pa, inp.compression_exponent)
-            h[n] = inp.thickness_m * (1.0 - float(eps))
-        else:
-            h[n] = inp.thickness_m
-        r[n + 1] = r[n] + h[n]
-        s[n + 1] = s[n] + 2.0 * math.pi * (r[n] + 0.5 * h[n])
-    return r[:-1], h, s[:-1]
-
-
 def _curvature(profile, u_m: np.ndarray) -> np.ndarray:
     """Curvature ``d(slope)/du`` [1/m] of the roof at arc positions ``u_m`` (convex: > 0; 0 on the
     apron; the foot's kink is left out, as Eq. 13 leaves it)."""
@@ -149,25 +134,6 @@ def _curvature(profile, u_m: np.ndarray) -> np.ndarray:
     k = (profile.slope_rad(u_m + du) - profile.slope_rad(u_m - du)) / (2 * du)
     on_roof = (u_m - du >= 0) & (u_m + du <= profile.roof_length_m)
     return np.where(on_roof, k, 0.0)
-
-
-def layer_drapes(inp: RollInputs, radius_m: np.ndarray, thickness_m: np.ndarray, wound_m: np.ndarray) -> np.ndarray:
-    """Draping length [m] over the step in each turn (:func:`draping_length_m`): in turn ``n`` the
-    quilt's start lies under ``n + 1`` layers (``inp.draping = "stack"``: they bend over it
-    together, as a plate of ``(n + 1) D``; ``"layer"``: the outer one alone, ``D``), pressed down
-    by the mean contact pressure of the roll's weight as it is at that turn (on level ground)
-    across its patch (:func:`support`); ``inp.draping_length_m`` where given."""
-    if inp.draping_length_m is not None:
-        return np.full_like(radius_m, float(inp.draping_length_m))
-    load = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * wound_m) * G / inp.width_m
-    prev = np.concatenate([[0.0], thickness_m[:-1]])
-    flat = support(radius_m, 0.0, 1.0, 0.0, -1.0, 0.0, load, thickness_m + prev, inp.compression_modulus_Pa,
-                   inp.compression_exponent)
-    # a rigid felt: the patch of a layer pressed flat, sqrt(8 R h) (a chord of depth h)
-    patch = np.where(flat["half_width_m"] > 0, 2 * flat["half_width_m"], np.sqrt(8 * radius_m * thickness_m))
-    layers = np.arange(1, len(radius_m) + 1) if inp.draping == "stack" else np.ones(len(radius_m))
-    return draping_length_m(inp.bending_rigidity_Nm * layers, thickness_m, inp.compression_modulus_Pa, thickness_m,
-                            load / patch)
 
 
 def midline_radius_m(inp: RollInputs, theta, turns: tuple | None = None) -> np.ndarray:
@@ -345,7 +311,7 @@ def figures(sc, channels: dict[str, np.ndarray] | None = None) -> dict:
     """The semi-analytic roll's figures for scenario ``sc`` (a run's ``summary["roll_model"]``): its
     :func:`summarize` (with the release where the scenario releases), ``contacts`` (``"felt"`` or
     ``"rigid"``), ``rigid_step_bound_Nm`` (the raw peak with a rigid quilt and a sharp step: the
-    upper bound of the peak), :func:`quasi_static`, and ``wall_s``. ``channels``: the model's
+    upper bound of the peak), :func:`quasi_static`, for a felt quilt :func:`band`, and ``wall_s``. ``channels``: the model's
     :func:`roll_up` of ``sc`` where the caller has made it already."""
     import time
 
@@ -358,9 +324,35 @@ def figures(sc, channels: dict[str, np.ndarray] | None = None) -> dict:
     out = summarize(ch)
     out["contacts"] = "felt" if math.isfinite(inp.compression_modulus_Pa) else "rigid"
     out["rigid_step_bound_Nm"] = float(roll_up(inp.rigid(), profile)["torque_Nm"].max())
+    if out["contacts"] == "felt":
+        out.update(band(inp, profile, own=(out["peak_1s_Nm"], out["mean_torque_Nm"])))
     out.update(quasi_static(inp, ch))
     out["wall_s"] = time.perf_counter() - wall0
     return out
+
+
+def band(inp: RollInputs, profile, own: tuple[float, float] | None = None) -> dict:
+    """The roll-up's 1 s peak and mean over the bounds of the two assumptions the model cannot
+    settle (issue 37 item 3; docs/roll_model.md, "The band"): the layers pressed by their weight
+    only, or also by the tension every turn was wound with, none relaxing
+    (:func:`winding_tensions_N_m`); the step's ramp from each turn's bending alone, or carried
+    outward as an angle (``RollInputs.drape``). ``peak_1s_band_Nm`` and ``mean_band_Nm``: the
+    least and greatest of the four; ``band_cases``: each case's ``[peak, mean]`` [N m]. ``own``: the
+    peak and mean of ``inp`` itself where known (weight only, local drape: the model's own case)."""
+    turns = int(_winding(inp, 8)[0][-1] // (2 * math.pi)) + 2
+    tension = winding_tensions_N_m(inp, profile, turns)
+    cases = {}
+    for t_name, t in (("weight", None), ("tension", tension)):
+        for drape in ("local", "angle"):
+            case = replace(inp, winding_tension_N_m=t, drape=drape)
+            if own is not None and case == inp:
+                cases[f"{t_name}_{drape}"] = list(own)
+                continue
+            fig = summarize(roll_up(case, profile))
+            cases[f"{t_name}_{drape}"] = [fig["peak_1s_Nm"], fig["mean_torque_Nm"]]
+    peaks, means = [c[0] for c in cases.values()], [c[1] for c in cases.values()]
+    return {"peak_1s_band_Nm": [min(peaks), max(peaks)], "mean_band_Nm": [min(means), max(means)],
+            "band_cases": cases}
 
 
 def on_records(channels: dict[str, np.ndarray], sc) -> dict[str, np.ndarray]:
