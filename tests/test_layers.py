@@ -22,7 +22,7 @@ LAYERS: list[tuple[str, set[str]]] = [
                              "model.pose", "model.quilt", "model.roof", "model.shaft", "roll_core", "sleeping",
                              "run.stepper", "run.probes", "run.summary", "run.checkpoint", "engine",
                              "grid_error"}),
-    ("outputs", {"plots", "render", "report", "runfolder"}),
+    ("outputs", {"plots", "render", "report", "runfolder", "staircase"}),
     ("studies", {"sweep", "studies", "sizing_loads", "design_search", "sizing_report", "sizing_study", "deviation_study", "roll_sensitivity", "validation",
                  "roll_fit"}),
     ("entry points", {"cli", "cli_parser", "__main__", "web.app", "web.cards", "web.editor", "web.fields",

@@ -230,6 +230,7 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
         "curvature": per * lifts * weight * np.sin(a) * kappa * height * r,
         "step": per * step,
         "radius_m": r,
+        "axis_height_m": height,
         "support_offset_m": x_c if inp.step else np.zeros_like(r),
         "drape_m": drape,
         "half_width_m": half,
@@ -263,7 +264,9 @@ def roll_up(inp: RollInputs, profile, *, release: bool = False, points_per_turn:
     ``profile`` (a :class:`quiltroll.geometry.RoofProfile`), like a simulation's: ``t_s``, ``phase``
     (0 up, 1 down), ``torque_Nm`` (winding positive), ``rolled_length_m``, ``roll_radius_m``,
     ``slope_deg``, ``shaft_angle_deg``, ``theory_torque_Nm`` (Eq. 13 at the same rolled length and
-    slope), the terms ``torque_<name>_Nm``, ``contact_half_width_m``, ``sinkage_m``, ``drape_m``.
+    slope), the terms ``torque_<name>_Nm``, ``contact_half_width_m``, ``sinkage_m``, ``drape_m``,
+    ``support_offset_m``, ``axis_height_m`` (the shaft's axis above the roof, as a run's
+    ``roll_radius_m + h / 2``).
 
     The wound length is the integral of the midline radius (:func:`midline_radius_m`) over the
     drive angle; the slope and curvature are the roof's where that much quilt has been wound."""
@@ -295,7 +298,7 @@ def roll_up(inp: RollInputs, profile, *, release: bool = False, points_per_turn:
           "theory_torque_Nm": eq13,
           **{f"torque_{c}_Nm": terms[c] for c in COMPONENTS},
           "contact_half_width_m": terms["half_width_m"], "sinkage_m": terms["sinkage_m"], "drape_m": terms["drape_m"],
-          "support_offset_m": terms["support_offset_m"]}
+          "support_offset_m": terms["support_offset_m"], "axis_height_m": terms["axis_height_m"]}
     if not release:
         return ch
     back = {k: v[::-1].copy() for k, v in ch.items()}
