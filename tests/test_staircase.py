@@ -33,6 +33,27 @@ def test_each_climb_of_a_drawn_staircase_is_measured_by_hand():
     assert [c["rise_m"] for c in got] == pytest.approx([0.012 * (1 + 0.1 * k) for k in range(5)], rel=1e-9)
     assert [c["ramp_deg"] for c in got] == pytest.approx([60.0 * 2 * math.asin(0.8) / math.pi] * 5, abs=0.05)
     assert [c["extra_Nm"] for c in got] == pytest.approx([3.0] * 5, abs=1e-3)
+    # the ramp's steepest slope, at its middle: (pi / 2) rise / width, per radian
+    steepest = [math.pi / 2 * 0.012 * (1 + 0.1 * k) / math.radians(60.0) for k in range(5)]
+    assert [c["rate_m_rad"] for c in got] == pytest.approx(steepest, rel=1e-3)
+
+
+def test_the_extra_torque_is_over_the_line_between_the_plateaus():
+    """The torque steps up by 1 N m through each climb (a half-sine, like the height) under the
+    3 N m bump 3 cos(pi x). Its peak lies where (pi / 2) cos(pi x) = 3 pi sin(pi x), tan(pi x) = 1/6;
+    the plateaus' line runs from 10 N m at 150 deg before the centre to 11 N m at 150 deg after."""
+    theta, height, torque, centres = _drawn()
+    for c in centres:
+        x = np.clip((theta - c) / 60.0, -0.5, 0.5)
+        torque = torque + 0.5 * (1 + np.sin(math.pi * x))
+    got = staircase.climbs(theta, height, torque, thickness_m=0.015, window_deg=0.0, smooth_deg=0.0)
+    xp = math.atan(1 / 6) / math.pi
+    step = 0.5 * (1 + math.sin(math.pi * xp)) + 3 * math.cos(math.pi * xp)
+    line = 10.5 + 60.0 * xp / 300.0
+    for k, c in enumerate(got):
+        base = 10.0 + k          # the steps of the climbs before this one
+        assert c["at_peak_deg"] == pytest.approx(centres[k] + 60.0 * xp, abs=staircase.GRID_DEG / 2)
+        assert c["extra_Nm"] == pytest.approx(base + step - (base + line - 10.0), abs=2e-3)
 
 
 def test_a_smooth_spiral_has_no_climb_and_a_cut_turn_is_left_out():

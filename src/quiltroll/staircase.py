@@ -59,8 +59,10 @@ def climbs(drive_deg, height_m, torque_Nm, *, thickness_m: float, window_deg: fl
     plateau after it less the one before: medians of the height over the first and last
     :data:`PLATEAU_DEG` of that turn), ``ramp_deg`` (the drive angle over which the height goes
     from 10 % to 90 % of the rise; a half-sine ramp of width ``w`` gives ``0.590 w``),
-    ``peak_Nm`` (the largest windowed torque in the turn) and ``extra_Nm`` (that less the
-    plateaus' median windowed torque). With the roof's ``slope_deg`` at the contact, the height's
+    ``rate_m_rad`` (the height's steepest rise per radian of the drive: in the quasi-static
+    balance, how far ahead of the axis the support then sits), ``peak_Nm`` (the largest windowed
+    torque in the turn, at ``at_peak_deg``) and ``extra_Nm`` (that less the plateaus' windowed
+    torque there: the line from the median before the climb to the median after it). With the roof's ``slope_deg`` at the contact, the height's
     jumps within ``smooth_deg`` of a kink (:data:`KINK_DEG`) are no climb, and a climb whose turn
     spans a kink has ``"foot": True`` (its plateaus and its torque are not the same roof's)."""
     from scipy.signal import find_peaks
@@ -92,8 +94,12 @@ def climbs(drive_deg, height_m, torque_Nm, *, thickness_m: float, window_deg: fl
         lo = _crossing(theta, y, base + 0.1 * rise, c, -1)
         hi = _crossing(theta, y, base + 0.9 * rise, c, +1)
         turn = slice(c - half, c + half + 1)
-        plateau = float(np.median(np.concatenate([tq[before], tq[after]])))
-        peak = float(tq[turn].max())
-        out.append({"drive_deg": float(theta[c]), "rise_m": rise, "ramp_deg": hi - lo, "peak_Nm": peak,
-                    "extra_Nm": peak - plateau, "foot": bool(kink[turn].any())})
+        j = c - half + int(np.argmax(tq[turn]))
+        # the plateaus' line, from the one before to the one after, where the peak lies
+        ends = (theta[c - half] + 0.5 * PLATEAU_DEG, theta[c + half] - 0.5 * PLATEAU_DEG)
+        plateau = float(np.interp(theta[j], ends, (np.median(tq[before]), np.median(tq[after]))))
+        out.append({"drive_deg": float(theta[c]), "rise_m": rise, "ramp_deg": hi - lo,
+                    "rate_m_rad": float(np.degrees(rate[turn].max())), "peak_Nm": float(tq[j]),
+                    "extra_Nm": float(tq[j]) - plateau, "at_peak_deg": float(theta[j]),
+                    "foot": bool(kink[turn].any())})
     return out
