@@ -48,8 +48,8 @@ def _model_climbs(sc, window_deg, **over):
     ch = roll_model.roll_up(inp, build_profile(sc.greenhouse, sc.base_dir))
     rows = staircase.climbs(ch["shaft_angle_deg"], ch["axis_height_m"], ch["torque_Nm"],
                             thickness_m=sc.quilt.thickness_m, window_deg=window_deg, slope_deg=ch["slope_deg"])
-    # the model's own support offset (its height steps by a fraction of a millimetre where a
-    # turn ends and the next layer's thickness takes over, which a rate of the height would count)
+    # the model's own support offset: its height steps where a turn ends and the next layer's
+    # thickness takes over (by a fraction of a millimetre), which a rate of the height would count
     for c in rows:
         near = np.abs(ch["shaft_angle_deg"] - c["drive_deg"]) < 180.0
         c["n_xc_Nm"] = float(np.max(_normal_N(sc, ch, ch["shaft_angle_deg"][near]) * ch["support_offset_m"][near]))

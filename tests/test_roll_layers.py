@@ -32,16 +32,23 @@ def _weight_pressure(inner_N, radius_m, width_m):
     return integrate.quad(lambda f: p0 * math.cos(f), -math.pi / 2, math.pi / 2)[0] / (2 * math.pi)
 
 
+def _band_pressure(pull_N_m, radius_m):
+    """Bands outside a cylinder of radius r pulling with ``pull`` [N/m] in all: cut the roll through
+    its axis; the half below carries twice the pull, balanced by the pressure's vertical part over
+    the half cylinder, the integral of p cos(phi) r dphi (by quadrature)."""
+    return 2.0 * pull_N_m / integrate.quad(lambda f: math.cos(f) * radius_m, -math.pi / 2, math.pi / 2)[0]
+
+
 def test_wound_tension_presses_the_inner_turns_as_a_root_finder_solves_it():
-    """Three turns wound at 50 N/m on a soft felt. A band of tension T over a cylinder of radius r
-    presses it by T / r (the hoop balance: 2 T sin(d/2) over an arc r d). Turn m, while turn n
-    winds, carries its weight's pressure, half its own hoop pressure (through its thickness) and
-    the whole of each complete turn outside it; the felt law gives its thickness. Solved here for
-    all thicknesses at once with scipy's root finder on P(eps) = p (the code inverts the law and
-    iterates), turn by turn, with the quilt wound by each turn from the turns before."""
+    """Three turns wound at 30, 50 and 70 N/m on a soft felt. Turn m, while turn n winds, carries
+    its weight's pressure and the bands outside it: the complete turns m < j < n in full and
+    itself through its thickness, half its own (by the half-roll balance at its midline). The
+    felt law gives its thickness. Solved here for all thicknesses at once with scipy's root
+    finder on P(eps) = p (the code inverts the law and iterates), turn by turn, with the quilt
+    wound by each turn from the turns before."""
     inp, _ = _inputs(compression_modulus_Pa=2000.0, compression_exponent=0.4)
-    T, h, r0, width = 50.0, 0.015, 0.033, 3.0
-    inp = replace(inp, winding_tension_N_m=(T,))
+    tension, h, r0, width = (30.0, 50.0, 70.0), 0.015, 0.033, 3.0
+    inp = replace(inp, winding_tension_N_m=tension)
     r_n, h_n, s_n = roll_layers.compressed_layers(inp, 3)
     wound = 0.0
     for n in range(3):
@@ -51,8 +58,8 @@ def test_wound_tension_presses_the_inner_turns_as_a_root_finder_solves_it():
             out = []
             for m in range(n + 1):
                 inner = (16.08 + inp.areal_density_kg_m2 * width * wound_by[m]) * G
-                p = _weight_pressure(inner, surface[m] + h / 2, width) + 0.5 * T / mid[m]
-                p += sum(T / mid[j] for j in range(m + 1, n))
+                pull = 0.5 * tension[m] + sum(tension[j] for j in range(m + 1, n))
+                p = _weight_pressure(inner, surface[m] + h / 2, width) + _band_pressure(pull, mid[m])
                 out.append(felt_law.pressure_Pa(1 - t[m] / h, 2000.0, 0.4) - p)
             return out
 
@@ -68,8 +75,8 @@ def test_wound_tension_presses_the_inner_turns_as_a_root_finder_solves_it():
 
 
 def test_no_tension_and_a_rigid_quilt_are_the_limits():
-    """A tension of zero is the weight-only spiral, bit for bit; a rigid quilt keeps every turn
-    ``h`` thick (Eq. 12's spiral) whatever it is wound with."""
+    """A tension of zero is the weight-only spiral; a rigid quilt keeps every turn ``h`` thick
+    (Eq. 12's spiral) whatever it is wound with."""
     inp, _ = _inputs()
     base = roll_layers.compressed_layers(inp, 6)
     zero = roll_layers.compressed_layers(replace(inp, winding_tension_N_m=(0.0,)), 6)
@@ -81,16 +88,32 @@ def test_no_tension_and_a_rigid_quilt_are_the_limits():
 
 
 def test_the_first_turn_enters_with_the_pull_that_moves_the_roll_on_the_apron():
-    """The default's first turn winds on the level apron: the roll's balance along the ground puts
-    the quilt's pull at the rolling resistance alone, k m g / L = 0.05 x 16.08 kg x g / 3 m; on
-    the roof (27 deg at the peak) the lift's part dominates: T <= W (sin a + k cos a) / L with the
-    roll's weight at most its shaft and the whole quilt."""
+    """The default's first turn winds on the level apron (its 0.25 m of quilt within the apron's
+    1 m): the roll's balance along the ground puts the quilt's pull at the rolling resistance
+    alone, k W g / L, with the roll's weight growing evenly through the turn (its mean: the shaft
+    and half the turn's quilt)."""
     inp, sc = _inputs()
     tension = roll_layers.winding_tensions_N_m(inp, build_profile(sc.greenhouse, sc.base_dir), 10)
-    assert tension[0] == pytest.approx(0.05 * 16.08 * G / 3.0, rel=1e-9)
-    heaviest = (16.08 + 1.5 * 3.0 * 3.0) * G * math.hypot(1.0, 0.05) / 3.0
-    assert max(tension) < heaviest
-    assert max(tension) > 10 * tension[0]
+    turn = 2 * math.pi * (0.033 + 0.5 * roll_layers.compressed_layers(inp, 1)[1][0])
+    assert turn < 1.0
+    assert tension[0] == pytest.approx(0.05 * (16.08 + 1.5 * 3.0 * turn / 2) * G / 3.0, rel=1e-9)
+
+
+def test_the_tension_is_the_pull_behind_the_drive_torque():
+    """A second method: the drive torque's lift and rolling terms are the moment of the quilt's pull
+    about the axis, T L r (Eq. 6's balance; the model on a tilting track frame, so no curvature
+    factor). Averaged over each whole turn on the roof, with 40 kg of frames towed on rails, the
+    winding tension equals (lift + rolling) / (L r) to the turn's sampling (16 points against the
+    model's 720)."""
+    inp, sc = _inputs()
+    inp = replace(inp, towed_mass_kg=40.0, drive_frame="track", step=False)
+    prof = build_profile(sc.greenhouse, sc.base_dir)
+    tension = roll_layers.winding_tensions_N_m(inp, prof, 10)
+    ch = rm.roll_up(inp, prof)
+    pull = (ch["torque_lift_Nm"] + ch["torque_rolling_Nm"]) / (inp.width_m * ch["roll_radius_m"])
+    turn = (np.radians(ch["winding_angle_deg"]) // (2 * math.pi)).astype(int)
+    for n in range(2, int(turn.max())):
+        assert tension[n] == pytest.approx(pull[turn == n].mean(), rel=5e-3), n
 
 
 def test_the_ramp_carried_as_an_angle_keeps_the_first_turns_width():

@@ -29,6 +29,7 @@ def test_each_climb_of_a_drawn_staircase_is_measured_by_hand():
     climbs whose turn is cut by the channels' ends are left out (all five are whole here)."""
     theta, height, torque, centres = _drawn()
     got = staircase.climbs(theta, height, torque, thickness_m=0.015, window_deg=0.0, smooth_deg=0.0)
+    assert len(got) == 5 and not any(c["foot"] for c in got)
     assert [c["drive_deg"] for c in got] == pytest.approx(centres, abs=0.5)
     assert [c["rise_m"] for c in got] == pytest.approx([0.012 * (1 + 0.1 * k) for k in range(5)], rel=1e-9)
     assert [c["ramp_deg"] for c in got] == pytest.approx([60.0 * 2 * math.asin(0.8) / math.pi] * 5, abs=0.05)
@@ -47,6 +48,7 @@ def test_the_extra_torque_is_over_the_line_between_the_plateaus():
         x = np.clip((theta - c) / 60.0, -0.5, 0.5)
         torque = torque + 0.5 * (1 + np.sin(math.pi * x))
     got = staircase.climbs(theta, height, torque, thickness_m=0.015, window_deg=0.0, smooth_deg=0.0)
+    assert len(got) == 5
     xp = math.atan(1 / 6) / math.pi
     step = 0.5 * (1 + math.sin(math.pi * xp)) + 3 * math.cos(math.pi * xp)
     line = 10.5 + 60.0 * xp / 300.0
@@ -66,3 +68,24 @@ def test_a_smooth_spiral_has_no_climb_and_a_cut_turn_is_left_out():
     keep = theta < 400.0
     assert staircase.climbs(theta[keep], height[keep], torque[keep], thickness_m=0.015, window_deg=0.0,
                             smooth_deg=0.0) == []
+
+
+def test_averaging_windows_and_the_roofs_foot():
+    """The torque averaged over a window of w deg turns the bump 3 cos(pi x) over 60 deg into its
+    mean over the window at the peak: 3 sin(pi w / 120) / (pi w / 120) for w = 30 deg (by
+    integration). Smoothing the height keeps each rise (the plateaus are flat). A jump of the
+    height at a kink of the roof (a 20 deg slope step) is no climb, and the climb whose turn
+    spans it says so; a record that is not finite is left out."""
+    theta, height, torque, centres = _drawn()
+    got = staircase.climbs(theta, height, torque, thickness_m=0.015, window_deg=30.0, smooth_deg=10.0)
+    q = math.pi * 30.0 / 120.0
+    assert [c["extra_Nm"] for c in got] == pytest.approx([3 * math.sin(q) / q] * 5, abs=2e-3)
+    assert [c["rise_m"] for c in got] == pytest.approx([0.012 * (1 + 0.1 * k) for k in range(5)], rel=1e-9)
+    slope = np.where(theta < 1250.0, 0.0, 20.0)
+    kinked = height + np.where(theta < 1250.0, 0.0, 0.02)
+    torque[5] = np.nan
+    got = staircase.climbs(theta, kinked, torque, thickness_m=0.015, window_deg=0.0, smooth_deg=10.0,
+                           slope_deg=slope)
+    assert [c["drive_deg"] for c in got] == pytest.approx(centres, abs=0.5)
+    assert [c["foot"] for c in got] == [False, False, False, True, False]
+    assert staircase.climbs([], [], [], thickness_m=0.015, window_deg=0.0) == []

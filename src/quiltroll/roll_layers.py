@@ -7,6 +7,7 @@ docs/roll_model.md derives them (issue 37 item 3).
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
@@ -34,13 +35,15 @@ def compressed_layers(inp, turns: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
 
     Each layer carries the weight inside it (shaft and inner layers) down to the roof, a turn-mean
     pressure :func:`layer_pressure_Pa` at its free midline ``R + h / 2``. With the winding tension
-    ``inp.winding_tension_N_m`` (``T_j`` [N/m] for turn ``j``; none: weight only), a layer wound
-    with ``T_j`` presses every layer inside it by ``T_j / rho_j`` (``rho_j`` its midline: the
-    capstan's hoop balance) and itself by half that, through its thickness; none relaxing. Then the
-    inner turns are pressed thinner as turns are wound over them, and ``R_n`` is the surface as it
-    is while turn ``n`` winds (the turns completed by then pressing the ones inside them): a fixed
-    point in the radii, iterated. Each thickness follows the felt law
-    (:func:`quiltroll.felt_law.strain`)."""
+    ``inp.winding_tension_N_m`` (``T_j`` [N/m] for turn ``j``; none: weight only), the turns outside
+    a turn press it as a stack of bands: half a roll's cut through its axis balances twice their
+    tension against twice the pressure times the radius, so at turn ``m``'s midline ``rho_m`` the
+    pressure is ``sum T_j / rho_m`` over the turns ``j`` outside it (a turn without tension of its
+    own passes ``p r`` on unchanged), none relaxing; a turn is pressed through its thickness by
+    half its own, ``T_m / (2 rho_m)``. While turn ``n`` winds, the turns completed before it press
+    the ones inside them (the one winding only itself), so the inner turns are pressed thinner as
+    turns are wound over them, and ``R_n`` is the surface as it is then: a fixed point in the radii,
+    iterated. Each thickness follows the felt law (:func:`quiltroll.felt_law.strain`)."""
     h0, r0 = inp.thickness_m, inp.shaft_radius_m
     r, h, s = np.empty(turns), np.empty(turns), np.empty(turns + 1)
     s[0] = 0.0
@@ -53,35 +56,46 @@ def compressed_layers(inp, turns: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
             s[n + 1] = s[n] + 2.0 * math.pi * (r[n] + 0.5 * h0)
             continue
         inner = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * s[: n + 1]) * G
+        # the turns m < j < n are complete and press turn m; the one winding presses only itself
+        complete = np.concatenate([tension[:n], [0.0]])
+        pull = np.cumsum(complete[::-1])[::-1] - complete + 0.5 * tension[: n + 1]
         thick = np.append(thick, h0)
-        for _ in range(FIXED_POINT_STEPS):
-            surface = r0 + np.concatenate([[0.0], np.cumsum(thick[:-1])])
+        for step in range(FIXED_POINT_STEPS):
+            surface = np.cumsum(np.concatenate([[r0], thick[:-1]]))
             weight = layer_pressure_Pa(inner, surface + 0.5 * h0, inp.width_m)
-            hoop = tension[: n + 1] / (surface + 0.5 * thick)
-            # the turns m < j < n are complete and press turn m; the one winding presses only itself
-            complete = np.concatenate([hoop[:-1], [0.0]])
-            outside = np.cumsum(complete[::-1])[::-1] - complete
-            pressed = weight + 0.5 * hoop + outside
+            pressed = weight + pull / (surface + 0.5 * thick) if tension.any() else weight
             new = h0 * (1.0 - felt_law.strain(pressed, inp.compression_modulus_Pa, inp.compression_exponent))
             moved = float(np.max(np.abs(new - thick)))
             thick = new
             if moved < FIXED_POINT_TOL_M or not tension.any():
                 break
-        r[n], h[n] = r0 + float(np.sum(thick[:-1])), float(thick[-1])
+        else:
+            warnings.warn(f"the wound turns' radii under winding tension moved {moved:.1e} m in the last of "
+                          f"{FIXED_POINT_STEPS} iterations (turn {n})", RuntimeWarning, stacklevel=2)
+        surface = np.cumsum(np.concatenate([[r0], thick[:-1]]))
+        r[n], h[n] = float(surface[-1]), float(thick[-1])
         s[n + 1] = s[n] + 2.0 * math.pi * (r[n] + 0.5 * h[n])
     return r, h, s[:-1]
+
+
+TENSION_POINTS = 16
+"""Points along each turn over which its winding tension is averaged (the slope and weight vary
+through it; a turn may cross the roof's foot)."""
 
 
 def winding_tensions_N_m(inp, profile, turns: int) -> tuple[float, ...]:
     """The tension [N/m] each turn's layer enters the roll with: the pull that lifts the roll up
     the roof as it winds, ``T = (W + G_t) sin(a) + k W cos(a)`` over the width (the tension
-    behind Eq. 13's torque; ``W`` the roll's weight and ``a`` the roof's slope where that turn
-    starts winding, on the weight-only spiral; ``G_t`` the towed frames)."""
-    _, _, s_n = compressed_layers(_without_tension(inp), turns)
-    a = profile.slope_rad(np.clip(inp.quilt_length_m - s_n, 0.0, None))
-    weight = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * s_n) * G
+    behind Eq. 13's torque; ``W`` the roll's weight, ``a`` the roof's slope at the contact and
+    ``G_t`` the towed frames), averaged over the quilt the turn winds (:data:`TENSION_POINTS`),
+    on the weight-only spiral."""
+    _, _, s_n = compressed_layers(_without_tension(inp), turns + 1)
+    frac = (np.arange(TENSION_POINTS) + 0.5) / TENSION_POINTS
+    s = s_n[:-1, None] + frac[None, :] * np.diff(s_n)[:, None]
+    a = profile.slope_rad(np.clip(inp.quilt_length_m - s, 0.0, None))
+    weight = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * s) * G
     pull = (weight + inp.towed_mass_kg * G) * np.sin(a) + inp.rolling_resistance_k * weight * np.cos(a)
-    return tuple(float(v) for v in np.maximum(pull, 0.0) / inp.width_m)
+    return tuple(float(v) for v in np.maximum(pull.mean(axis=1), 0.0) / inp.width_m)
 
 
 def _without_tension(inp):

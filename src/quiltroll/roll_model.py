@@ -140,23 +140,30 @@ def midline_radius_m(inp: RollInputs, theta, turns: tuple | None = None) -> np.n
     """Radius [m] of the midline of the layer being wound at drive angle ``theta`` [rad]: on the
     surface at the roll's bottom, which steps up by a layer at whole turns over its draping length
     (``inp.step``), or grows evenly (the smooth spiral, without the step). ``turns``: the layers
-    ``(R_n, h_n, S_n, L_n)`` if known."""
+    ``(R_n, h_n, S_n, L_n, e_n)`` if known (:func:`_layers`)."""
     theta = np.asarray(theta, dtype=float)
-    r_n, h_n, _, d_n = turns or _layers(inp, theta)
+    r_n, h_n, _, d_n, e_n = turns or _layers(inp, theta)
     n = np.clip((theta // (2 * math.pi)).astype(int), 0, len(r_n) - 1)
-    h = h_n[n]
+    h, e = h_n[n], e_n[n]
     if not inp.step:
-        return r_n[n] + h * (theta / (2 * math.pi) - n)
-    h_prev = np.where(n > 0, h_n[np.maximum(n - 1, 0)], 0.0)
+        return r_n[n] + e * (theta / (2 * math.pi) - n)
+    e_prev = np.where(n > 0, e_n[np.maximum(n - 1, 0)], 0.0)
     step_psi = 2 * math.pi * (n + 1) - theta
-    bottom = _surface(np.zeros_like(theta), r_n[n], h, step_psi, h_prev, step_psi - 2 * math.pi, d_n[n])
+    bottom = _surface(np.zeros_like(theta), r_n[n], e, step_psi, e_prev, step_psi - 2 * math.pi, d_n[n])
     return bottom + 0.5 * h
 
 
 def _layers(inp: RollInputs, theta) -> tuple:
+    """The turns a path to ``theta`` [rad] needs: their surface radius ``R_n``, thickness ``h_n``,
+    quilt wound before them ``S_n``, draping length ``L_n`` (:func:`compressed_layers`,
+    :func:`layer_drapes`) and the step ``e_n = R_{n+1} - R_n`` [m] the surface rises by at the
+    turn's end: the turn's thickness, less what the turns inside it are pressed thinner by the
+    tension of the turn just completed (with the layers' weight only, ``h_n``)."""
     turns = int(np.max(theta, initial=0.0) // (2 * math.pi)) + 2
-    r_n, h_n, s_n = compressed_layers(inp, turns)
-    return r_n, h_n, s_n, layer_drapes(inp, r_n, h_n, s_n)
+    r_all, h_all, s_all = compressed_layers(inp, turns + 1)
+    r_n, h_n, s_n = r_all[:-1], h_all[:-1], s_all[:-1]
+    rise = np.diff(r_all) if inp.winding_tension_N_m else h_n
+    return r_n, h_n, s_n, layer_drapes(inp, r_n, h_n, s_n), rise
 
 
 def _drive_angle(inp: RollInputs, theta, kappa_r) -> np.ndarray:
@@ -180,11 +187,12 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
     a = np.broadcast_to(np.asarray(slope_rad, dtype=float), theta.shape)
     kappa = np.asarray(curvature_1_m, dtype=float)
     turns = _layers(inp, theta)
-    r_n, h_n, _, d_n = turns
+    r_n, h_n, _, d_n, e_n = turns
     n = np.clip((theta // (2 * math.pi)).astype(int), 0, len(r_n) - 1)
     phi = theta - 2 * math.pi * n
     r_surf, h, drape = r_n[n], h_n[n], d_n[n]
     h_prev = np.where(n > 0, h_n[np.maximum(n - 1, 0)], 0.0)
+    e, e_prev = e_n[n], np.where(n > 0, e_n[np.maximum(n - 1, 0)], 0.0)   # the steps ahead and behind
     weight = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * rolled) * G
     normal = weight * np.cos(a)
     load = normal / inp.width_m
@@ -199,16 +207,16 @@ def state_torques(inp: RollInputs, theta, rolled_m, slope_rad, curvature_1_m=0.0
         step_psi = 2 * math.pi * (n + 1) - theta
         # ahead, the raised surface meets the bed where it is within the sinkage plus a step of
         # it; behind, the lowered one only within the patch; each ramp reaches half a drape out
-        ahead = 1.1 * (np.sqrt(2.0 * r_surf * (sink + h)) + 0.5 * drape) / r_surf
+        ahead = 1.1 * (np.sqrt(2.0 * r_surf * (sink + e)) + 0.5 * drape) / r_surf
         behind = 1.1 * (half + 0.5 * drape) / r_surf + 1e-9
         near = (step_psi < ahead) | (step_psi - 2 * math.pi > -behind)
         if near.any():
-            sup = support(r_surf[near], h[near], step_psi[near], h_prev[near], step_psi[near] - 2 * math.pi, drape[near],
+            sup = support(r_surf[near], e[near], step_psi[near], e_prev[near], step_psi[near] - 2 * math.pi, drape[near],
                           load[near], foundation[near], ec, b)
             x_c[near], half[near], sink[near], rise[near] = sup["x_c_m"], sup["half_width_m"], sup["sinkage_m"], sup["rise_m"]
         step = normal * x_c
     else:
-        step = normal * h / (2 * math.pi)
+        step = normal * e / (2 * math.pi)
     # the axis above the roof: above the bed's free surface, plus the layer being wound on the roof
     # (it rises through a climb while the surface at the bottom is still the lower one)
     height = rise + h if inp.step else r + 0.5 * h

@@ -64,19 +64,28 @@ def climbs(drive_deg, height_m, torque_Nm, *, thickness_m: float, window_deg: fl
     torque in the turn, at ``at_peak_deg``) and ``extra_Nm`` (that less the plateaus' windowed
     torque there: the line from the median before the climb to the median after it). With the roof's ``slope_deg`` at the contact, the height's
     jumps within ``smooth_deg`` of a kink (:data:`KINK_DEG`) are no climb, and a climb whose turn
-    spans a kink has ``"foot": True`` (its plateaus and its torque are not the same roof's)."""
+    spans a kink has ``"foot": True`` (its plateaus and its torque are not the same roof's). A
+    record with a value that is not finite is left out. A ramp wider than about 200 deg rises
+    slower than the threshold and is no climb: a roll of nearly even growth has none."""
     from scipy.signal import find_peaks
 
-    d = np.maximum.accumulate(np.asarray(drive_deg, dtype=float))
+    cols = [np.asarray(v, dtype=float) for v in (drive_deg, height_m, torque_Nm)]
+    if slope_deg is not None:
+        cols.append(np.asarray(slope_deg, dtype=float))
+    ok = np.all([np.isfinite(c) for c in cols], axis=0)   # a record that is not finite is left out
+    cols = [c[ok] for c in cols]
+    if len(cols[0]) < 2:
+        return []
+    d = np.maximum.accumulate(cols[0])
     theta = np.arange(d[0], d[-1], GRID_DEG)
     if len(theta) < 3:
         return []
-    y = _moving_mean(np.interp(theta, d, np.asarray(height_m, dtype=float)), int(round(smooth_deg / GRID_DEG)))
-    tq = _moving_mean(np.interp(theta, d, np.asarray(torque_Nm, dtype=float)), int(round(window_deg / GRID_DEG)))
+    y = _moving_mean(np.interp(theta, d, cols[1]), int(round(smooth_deg / GRID_DEG)))
+    tq = _moving_mean(np.interp(theta, d, cols[2]), int(round(window_deg / GRID_DEG)))
     rate = np.gradient(y, theta)
     kink = np.zeros(len(theta), dtype=bool)
     if slope_deg is not None:
-        jumps = np.abs(np.diff(np.interp(theta, d, np.asarray(slope_deg, dtype=float)))) > KINK_DEG
+        jumps = np.abs(np.diff(np.interp(theta, d, cols[3]))) > KINK_DEG
         kink[1:] |= jumps
         near = _moving_mean(kink.astype(float), 2 * int(round(max(smooth_deg, 2 * GRID_DEG) / GRID_DEG)) + 1) > 0
         rate = np.where(near, 0.0, rate)
