@@ -141,3 +141,19 @@ def test_the_band_holds_the_models_own_peak_and_each_piece_lowers_it():
     assert c["tension_local"][0] < c["weight_local"][0] and c["weight_angle"][0] < c["weight_local"][0]
     assert c["tension_angle"][0] < min(c["tension_local"][0], c["weight_angle"][0])
     assert fig["mean_band_Nm"][0] <= fig["mean_torque_Nm"] <= fig["mean_band_Nm"][1]
+
+
+@pytest.mark.parametrize("scenario", [None, "thin_shaft_points.toml"])
+def test_the_band_is_converged_on_its_grid(scenario):
+    """The band's cases on their 2 deg grid against eight times finer: the 1 s peaks within 0.15 %
+    and the means within 0.1 % (measured: under 0.1 % and 0.05 %)."""
+    from pathlib import Path
+
+    sc = scenario_io.load(Path(__file__).parents[1] / "examples" / scenario if scenario else None)
+    inp = rm.RollInputs.from_scenario(sc)
+    prof = build_profile(sc.greenhouse, sc.base_dir)
+    coarse = rm.band(inp, prof)["band_cases"]
+    fine = rm.band(inp, prof, points_per_turn=8 * rm.BAND_POINTS_PER_TURN)["band_cases"]
+    for name, (peak, mean) in coarse.items():
+        assert peak == pytest.approx(fine[name][0], rel=1.5e-3), name
+        assert mean == pytest.approx(fine[name][1], rel=1e-3), name

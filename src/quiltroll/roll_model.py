@@ -42,6 +42,11 @@ POINTS_PER_TURN = 720
 """Drive angles per turn of the roll [-] (0.5 deg): the 1 s peak moves by under 0.1 % when doubled
 (tests/test_roll_model.py)."""
 
+BAND_POINTS_PER_TURN = 180
+"""Drive angles per turn of the band's three other cases (:func:`band`; 2 deg): against 1440, their
+1 s peaks move by under 0.1 % and their means by under 0.05 % on the default, the thin shaft and
+``liaoshen_60x8`` (tests/test_roll_layers.py), at an eighth of the cost."""
+
 COMPONENTS = ("lift", "rolling", "bending", "pickup", "curvature", "step")
 """The torque's terms, each a channel ``torque_<name>_Nm``."""
 
@@ -342,14 +347,16 @@ def figures(sc, channels: dict[str, np.ndarray] | None = None) -> dict:
     return out
 
 
-def band(inp: RollInputs, profile, own: tuple[float, float] | None = None) -> dict:
+def band(inp: RollInputs, profile, own: tuple[float, float] | None = None,
+         points_per_turn: int = BAND_POINTS_PER_TURN) -> dict:
     """The roll-up's 1 s peak and mean over the bounds of the two assumptions the model cannot
     settle (issue 37 item 3; docs/roll_model.md, "The band"): the layers pressed by their weight
     only, or also by the tension every turn was wound with, none relaxing
     (:func:`winding_tensions_N_m`); the step's ramp from each turn's bending alone, or carried
     outward as an angle (``RollInputs.drape``). ``peak_1s_band_Nm`` and ``mean_band_Nm``: the
     least and greatest of the four; ``band_cases``: each case's ``[peak, mean]`` [N m]. ``own``: the
-    peak and mean of ``inp`` itself where known (weight only, local drape: the model's own case)."""
+    peak and mean of ``inp`` itself where known (weight only, local drape: the model's own case);
+    the others on ``points_per_turn`` drive angles a turn."""
     turns = int(_winding(inp, 8)[0][-1] // (2 * math.pi)) + 2
     tension = winding_tensions_N_m(inp, profile, turns)
     cases = {}
@@ -359,7 +366,7 @@ def band(inp: RollInputs, profile, own: tuple[float, float] | None = None) -> di
             if own is not None and case == inp:
                 cases[f"{t_name}_{drape}"] = list(own)
                 continue
-            fig = summarize(roll_up(case, profile))
+            fig = summarize(roll_up(case, profile, points_per_turn=points_per_turn))
             cases[f"{t_name}_{drape}"] = [fig["peak_1s_Nm"], fig["mean_torque_Nm"]]
     peaks, means = [c[0] for c in cases.values()], [c[1] for c in cases.values()]
     return {"peak_1s_band_Nm": [min(peaks), max(peaks)], "mean_band_Nm": [min(means), max(means)],
