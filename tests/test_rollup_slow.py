@@ -28,13 +28,16 @@ def test_default_3d_rollup_is_stable_and_matches_reduced_model():
     # no interpenetration beyond 20 % of the quilt thickness
     assert ch["max_penetration_m"].max() < 0.2 * sc.quilt.thickness_m
     # symmetric quilt and drive: one column of full width carries the same load; mean torque
-    # within 1 % (measured 0.1 %), peak within 5 % (measured 0.2 %)
+    # within 1 % (measured 0.15 %), the 1 s peak within 5 % (measured 3.4 %: 30.91 against 31.98
+    # N m). The raw maximum is one stick-slip event of a rigid box, no load figure: on friction
+    # that holds (issue 37) it is 34.52 against 36.94 N m (-6.5 %); on the old creeping friction
+    # 30.22 against 29.84 (the 1 s peaks 28.78 and 29.03), when this test compared it
     one = engine.simulate(sc.replace(quilt={"columns": 1})).summary.to_dict()
     assert s["mean_torque_Nm"] == pytest.approx(one["mean_torque_Nm"], rel=0.01)
-    assert s["max_torque_Nm"] == pytest.approx(one["max_torque_Nm"], rel=0.05)
+    assert s["peak_1s_Nm"] == pytest.approx(one["peak_1s_Nm"], rel=0.05)
     # the laid quilt slept (the default, numerics.sleep_ahead_m): the whole quilt awake carries
-    # the same load, mean within 0.5 % and peak within 2 % (measured 0.04 % and 0.1 %), and the
-    # sleepers stayed put (under 0.05 mm)
+    # the same load, mean within 0.5 % and peak within 2 % (measured 0.01 % and 0.2 % on friction
+    # that holds), and the sleepers stayed put (under 0.05 mm; measured 0.002 mm)
     assert s["sleep"]["asleep_at_start"] > 250 and s["sleep"]["max_creep_m"] < 5e-5
     awake = engine.simulate(sc.replace(numerics={"sleep_ahead_m": 0})).summary.to_dict()
     assert s["mean_torque_Nm"] == pytest.approx(awake["mean_torque_Nm"], rel=5e-3)
