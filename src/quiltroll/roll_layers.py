@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from dataclasses import replace
 
 import numpy as np
 
@@ -89,19 +90,13 @@ def winding_tensions_N_m(inp, profile, turns: int) -> tuple[float, ...]:
     behind Eq. 13's torque; ``W`` the roll's weight, ``a`` the roof's slope at the contact and
     ``G_t`` the towed frames), averaged over the quilt the turn winds (:data:`TENSION_POINTS`),
     on the weight-only spiral."""
-    _, _, s_n = compressed_layers(_without_tension(inp), turns + 1)
+    _, _, s_n = compressed_layers(replace(inp, winding_tension_N_m=None), turns + 1)
     frac = (np.arange(TENSION_POINTS) + 0.5) / TENSION_POINTS
     s = s_n[:-1, None] + frac[None, :] * np.diff(s_n)[:, None]
     a = profile.slope_rad(np.clip(inp.quilt_length_m - s, 0.0, None))
     weight = (inp.shaft_mass_kg + inp.areal_density_kg_m2 * inp.width_m * s) * G
     pull = (weight + inp.towed_mass_kg * G) * np.sin(a) + inp.rolling_resistance_k * weight * np.cos(a)
     return tuple(float(v) for v in np.maximum(pull.mean(axis=1), 0.0) / inp.width_m)
-
-
-def _without_tension(inp):
-    from dataclasses import replace
-
-    return replace(inp, winding_tension_N_m=None)
 
 
 def layer_drapes(inp, radius_m: np.ndarray, thickness_m: np.ndarray, wound_m: np.ndarray) -> np.ndarray:
