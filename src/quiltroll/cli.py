@@ -156,7 +156,7 @@ def _cmd_theory(args) -> int:
 
     import pandas as pd
 
-    from quiltroll import plots, roll_model, runfolder, scenario_io, theory
+    from quiltroll import plots, report, roll_model, runfolder, scenario_io, theory
     from quiltroll.geometry import build_profile
 
     sc = scenario_io.load(args.scenario)
@@ -177,14 +177,10 @@ def _cmd_theory(args) -> int:
     i = int(curve["theory_torque_Nm"].argmax())
     print(f"theory peak {curve['theory_torque_Nm'][i]:.2f} N m at t = {curve['t_s'][i]:.1f} s, "
           f"slope {curve['slope_deg'][i]:.1f} deg, rolled {curve['rolled_length_m'][i]:.2f} m (Eq. 13)")
-    band = ""
-    if figures.get("peak_1s_band_Nm"):
-        band = (" (band over the winding tension and the drape: 1 s peak {:.2f}-{:.2f} N m, mean {:.2f}-{:.2f} N m)"
-                .format(*figures["peak_1s_band_Nm"], *figures["mean_band_Nm"]))
     print(f"semi-analytic roll ({figures['contacts']} quilt): 1 s peak {figures['peak_1s_Nm']:.2f} N m at t = "
           f"{figures['t_at_peak_1s_s']:.1f} s, slope {figures['slope_at_peak_1s_deg']:.1f} deg "
           f"({figures['peak_1s_Nm'] / curve['theory_torque_Nm'][i]:.2f} x Eq. 13's peak); mean "
-          f"{figures['mean_torque_Nm']:.2f} N m{band}; rigid-step bound {figures['rigid_step_bound_Nm']:.2f} N m; a step's "
+          f"{figures['mean_torque_Nm']:.2f} N m{report.band_words(figures, 2)}; rigid-step bound {figures['rigid_step_bound_Nm']:.2f} N m; a step's "
           f"climb {figures['climb_s']:.1f} s, its inertia {figures['inertia_over_weight']:.1e} of the weight (quasi-static) -> {out}")
     return 0
 

@@ -83,19 +83,24 @@ def _with_error(s: dict, key: str, digits: int = 1) -> str:
     return f"{value} +- {_num(e, digits)} N m (grid)" if e is not None else f"{value} N m"
 
 
+def band_words(m: dict, digits: int = 1) -> str:
+    """The semi-analytic roll's band (a summary's ``roll_model``), as words to follow its mean;
+    empty where it has none (a rigid quilt)."""
+    if not m.get("peak_1s_band_Nm"):
+        return ""
+    (p0, p1), (m0, m1) = m["peak_1s_band_Nm"], m["mean_band_Nm"]
+    return (f" (band over the winding tension and the step's drape: 1 s peak {p0:.{digits}f}-{p1:.{digits}f} N m, "
+            f"mean {m0:.{digits}f}-{m1:.{digits}f} N m)")
+
+
 def roll_model_words(m: dict) -> str:
     """The semi-analytic roll's figures (a summary's ``roll_model``) in a line."""
     ratio = ""
     if m.get("sim_over_model_peak_1s") is not None:
         ratio = (f"; simulation / model {m['sim_over_model_peak_1s']:.2f} (1 s peak), "
                  f"{m['sim_over_model_mean']:.2f} (mean)")
-    band = ""
-    if m.get("peak_1s_band_Nm"):
-        (p0, p1), (m0, m1) = m["peak_1s_band_Nm"], m["mean_band_Nm"]
-        band = (f" (band over the winding tension and the step's drape: {p0:.1f}-{p1:.1f} N m, mean "
-                f"{m0:.1f}-{m1:.1f} N m)")
     return (f"1 s peak {m['peak_1s_Nm']:.1f} N m at slope {m['slope_at_peak_1s_deg']:.1f} deg, mean "
-            f"{m['mean_torque_Nm']:.1f} N m{band}{ratio}; rigid-step bound {m['rigid_step_bound_Nm']:.1f} N m "
+            f"{m['mean_torque_Nm']:.1f} N m{band_words(m)}{ratio}; rigid-step bound {m['rigid_step_bound_Nm']:.1f} N m "
             f"(the upper bound of the peak)")
 
 
