@@ -102,13 +102,14 @@ def test_stopped_dask_sweep_keeps_finished_cases_and_stops_the_rest():
 
 def test_interrupted_checkpointed_run_resumes_where_it_stopped(tmp_path):
     """SIGINT of a run with --checkpoint-every: it checkpoints where it stopped and says how to go
-    on; --resume goes on from there to the end (the records before the stop are kept as they were)."""
+    on; --resume goes on from there to the end of the run's duration, 15 s (the records before the
+    stop are kept as they were). (To the end of the roll-up it took 292 s of the suite.)"""
     out = tmp_path / "run"
     sc = tmp_path / "s.toml"
     sc.write_text("[quilt]\ncolumns = 3\ngrid = \"full\"\nlength_m = 2.0\n[greenhouse]\napron_m = 0.0\n")
     # (the grid error's companion run is left out: this is about the run's own state)
     proc = subprocess.Popen([sys.executable, "-m", "quiltroll", "run", str(sc), "--out", str(out),
-                             "--quiet", "--checkpoint-every", "5", "--no-grid-error"], stdout=subprocess.PIPE,
+                             "--quiet", "--duration", "15", "--checkpoint-every", "5", "--no-grid-error"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, env={**os.environ, "MUJOCO_GL": "egl"})
     _wait_for(out / "checkpoint.pkl", proc)  # its first checkpoint, at 5 s simulated
     proc.send_signal(signal.SIGINT)
@@ -122,7 +123,8 @@ def test_interrupted_checkpointed_run_resumes_where_it_stopped(tmp_path):
     assert done.returncode == 0, done.stderr
     after = pd.read_csv(out / "timeseries.csv")
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["stop_reason"] == "wound" and summary["sim_s"] > t_stop
+    assert summary["stop_reason"] == "duration" and t_stop < 15.0
+    assert summary["sim_s"] == pytest.approx(15.0, abs=0.01)
     pd.testing.assert_frame_equal(after.iloc[: len(before)], before)
 
 

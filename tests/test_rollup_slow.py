@@ -92,23 +92,5 @@ def test_graded_and_uniform_rows_wind_the_same_curve():
     assert studies.smoothed(b, 1.0).max() == pytest.approx(peak, rel=0.05)
 
 
-def test_full_scale_template_grid_is_converged():
-    """The 60 m template's reduced roll-up, dry, at its own grid (166 rows graded to the roll, 5 cm
-    on average) and at 250 rows (3.3 cm, about the finest the rigid fragments allow: none shorter
-    than the 3 cm thickness). The mean torque agrees within issue 7's converged tolerance, 4 %
-    (measured 0.8 %), and the 1 s peak within 5 % (measured 3.4 %): the sizing's figures are
-    grid-independent to that accuracy (docs/assumptions.md, "Full-scale templates")."""
-    from quiltroll import scenario_io, studies, sweep
-
-    # at the speed these figures were measured at (the 1:5 model's; the template's own is slower since issue 28)
-    sc = scenario_io.load("liaoshen_60x8").replace(quilt=RIGID, drive={"speed_deg_s": 16.8})
-    assert sc.quilt.rows == 166 and sc.quilt.row_grading == "roll"
-    res = sweep.run_many({"template": sc, "finer": sc.replace(quilt={"rows": 250})}, jobs=2)
-    figures = {}
-    for name, r in res.items():
-        assert r.summary.stop_reason == "wound", name
-        up = {k: v[r.channels["phase"] == 0] for k, v in r.channels.items()}
-        figures[name] = (r.summary.mean_torque_Nm, float(studies.smoothed(up, 1.0).max()))
-    (mean, peak), (mean_fine, peak_fine) = figures["template"], figures["finer"]
-    assert mean == pytest.approx(mean_fine, rel=0.04)
-    assert peak == pytest.approx(peak_fine, rel=0.05)
+# The 60 m template's grid on the rigid fragments (166 against 250 rows, the whole roll-up: 1567 s
+# of CI) is bench/full_scale_grid.py since 25 December 2026 (docs/assumptions.md).

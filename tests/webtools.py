@@ -130,6 +130,9 @@ def _open(browser, url: str):
     pg.on("pageerror", lambda exc: errors.append(f"uncaught: {exc}"))
     pg.set_default_timeout(30_000)
     pg.goto(url)
+    # the page's inputs reach the server only once NiceGUI's socket has shaken hands: a value
+    # typed before that was lost under load (the editor then opened on the template's width)
+    pg.wait_for_function("window.did_handshake === true")
     pg.evaluate("window.quiltrollTestPage = true")  # gone if the page reloads (_until)
     return ctx, pg
 
