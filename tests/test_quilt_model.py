@@ -92,6 +92,7 @@ def test_the_core_holds_its_rows_on_the_shaft():
     all-awake model rows one turn under creep by up to 4 deg in 10 s, docs/numerics.md)."""
     sc = scenario_io.default().replace(numerics={"core_turns": 0.5})
     run = Run(sc, duration_s=30.0)
+    slept = run.st.laid.asleep.copy()  # the laid quilt asleep at the start, by row (one column)
     run.advance()
     st = run.st
     core = st.core
@@ -112,9 +113,17 @@ def test_the_core_holds_its_rows_on_the_shaft():
     run.set_duration(40.0)
     run.advance()
     assert np.abs((angles() - before + 180) % 360 - 180).max() < 1.0
-    # the core's rows touch nothing but the awake rows of their column
-    g = core.geoms[b][0]
-    assert (m.geom_contype[g] == 0).all()
+    # the core's rows touch nothing but the awake rows of their column, and those all of them,
+    # the rows that slept at the start too (until 25 December 2026 those joined colliding with
+    # nothing, and the outer turns sank through them: the roll's radius fell from 75 to 60 mm)
+    rows = range(core.boundary[0], core.first_clamped[0])
+    assert slept[list(rows)].any()  # the case is tested
+    awake = next(g for g in core.geoms[rows[0] - 1][0] if m.geom_contype[g])  # a rod of the outer turn
+    for r in rows:
+        for g in core.geoms[r][0]:
+            assert m.geom_contype[g] == 0
+            if st.b.model.geom_contype[g]:  # a collision geom (not one only drawn)
+                assert m.geom_contype[awake] & m.geom_conaffinity[g], (r, g)
 
 
 def test_the_core_leaves_in_a_release():

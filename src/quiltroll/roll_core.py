@@ -65,7 +65,13 @@ class RollCore:
         self.r0, self.h = sc.shaft.radius_m, q.thickness_m
         body = built.frag_body
         self.geoms = [[np.flatnonzero(model.geom_bodyid == body[r, c]) for c in range(nc)] for r in range(nr)]
-        self.bits = [[(model.geom_contype[g].copy(), model.geom_conaffinity[g].copy()) for g in row] for row in self.geoms]
+        # the collision bits as built: the run's model may already have put the laid quilt to sleep
+        # (bits 0), and a row that slept at the start joins the core later, awake (with the bits
+        # read here, until 25 December 2026, it joined colliding with nothing: the outer turns sank
+        # through it and the roll's radius fell from 75 to 60 mm while it wound)
+        built_m = built.model
+        self.bits = [[(built_m.geom_contype[g].copy(), built_m.geom_conaffinity[g].copy()) for g in row]
+                     for row in self.geoms]
         # each hinge's lock: (equality id, qpos address of the hinge) by (row, column); row 0 hangs
         # from the ridge's ball joint and has none
         self.lock = [[None] * nc] + [[(model.equality(f"core_lock_r{r:02d}_c{c:02d}").id,
