@@ -10,7 +10,7 @@ on graded rows (default 35, 49, 70), two at a time. For each it prints the figur
   read on steps of sqrt 2 (none where the changes grow or change sign),
 
 beside the true error, ``|f70 - f_finest|``, with ``f_finest`` the converged figures of the
-README ("The quilt model": 280 rows; the default's at rods 0.5 h) passed with ``--finest``.
+README ("The quilt model": 280 rows; the default's at rods 0.5 h), :data:`FINEST`.
 
     python bench/error_bar.py [--rows 35 49 70] [--jobs 2]
 """
@@ -35,15 +35,17 @@ def cases() -> dict:
             "thin": scenario_io.load(ROOT / "examples" / "thin_shaft_points.toml")}
 
 
-def bars(f: dict[int, float], rows: list[int]) -> dict:
-    """The candidate bars for the finest of ``rows`` (figure per row count ``f``)."""
+def bars(f: dict[int, float], rows: list[int]) -> tuple[dict, float | None]:
+    """The candidate bars [N m] for the finest of ``rows`` (figure per row count ``f``), and the
+    observed order per halving (None where the changes grow or change sign)."""
     a, b, c = (f[r] for r in rows[-3:])
     out = {"half": abs(c - a), "root2": abs(c - b) / (math.sqrt(2) - 1)}
     d1, d2 = a - b, b - c
     if d1 * d2 > 0 and abs(d1) > abs(d2):
         p = 2 * math.log2(abs(d1) / abs(d2))  # per halving, read on two steps of sqrt 2
-        out["root2_p"], out["p"] = abs(d2) / (2 ** (p / 2) - 1), p
-    return out
+        out["root2_p"] = abs(d2) / (2 ** (p / 2) - 1)
+        return out, p
+    return out, None
 
 
 def main() -> None:
@@ -58,9 +60,9 @@ def main() -> None:
             f = {n: getattr(res[f"{name}_{n}"].summary, key) for n in args.rows}
             true = abs(f[args.rows[-1]] - FINEST[name][k])
             line = ", ".join(f"{n}: {v:.2f}" for n, v in f.items())
-            b = bars(f, args.rows)
-            words = ", ".join(f"{k2} {v:.2f} ({v / true:.1f}x)" if k2 != "p" else f"p {v:.2f}"
-                              for k2, v in b.items()) if true > 0 else str(b)
+            b, p = bars(f, args.rows)
+            words = ", ".join(f"{k2} {v:.2f}" + (f" ({v / true:.1f}x)" if true > 0 else "") for k2, v in b.items())
+            words += "" if p is None else f"; observed order {p:.2f}"
             print(f"{name} {key}: {line}; finest {FINEST[name][k]:.2f}, true error {true:.2f}; bars: {words}")
         for n in args.rows:
             s = res[f"{name}_{n}"].summary
