@@ -71,9 +71,16 @@ def test_designs_follow_the_conditions_by_hand(sized):
         # every criterion of the operating condition (dry)
         rated = d["gear_efficiency"] * d["motor_kW"] * 1e3 / omega
         assert d["motor_rated_Nm"] == pytest.approx(rated)
-        need = {"thermal": 0.8 * cond["dry"]["rms_Nm"] / n,  # AGMA: 1/2 h a day, moderate shock
+        # the restart from rest: the worm (lead 5 deg) at AGMA's friction at rest 0.15 (8.53 deg) behind one
+        # helical stage (509:1 = 5.09 x 100): 0.975 x tan 5 / tan 13.53 = 0.975 x 0.08749 / 0.24063 = 0.3545,
+        # against the running efficiency of the rated torque
+        start_eff = 0.975 * math.tan(math.radians(5.0)) / math.tan(math.radians(5.0) + math.atan(0.15))
+        assert d["gear_start_efficiency"] == pytest.approx(0.3545, abs=1e-4) and start_eff == pytest.approx(0.3545, abs=1e-4)
+        restart = max(cond["dry"]["start_Nm"], cond["dry"]["design_Nm"])  # a restart anywhere on the path
+        need = {"thermal": cond["dry"]["rms_Nm"] / n,  # an S1 rating on the RMS: no AGMA credit on the motor
                 "overload": cond["dry"]["design_Nm"] / n / 1.6,
-                "breakdown": cond["dry"]["design_Nm"] / n / (2.5 * 0.81)}
+                "breakdown": cond["dry"]["design_Nm"] / n / (2.5 * 0.81),
+                "starting": restart / n * d["gear_efficiency"] / start_eff / (2.0 * 0.81)}
         for k, v in need.items():
             assert d[f"{k}_utilisation"] * rated == pytest.approx(v, rel=1e-9) and d[f"{k}_case"] == "dry"
         smaller = [p for p in motors.IEC_RATED_POWER_W if p < d["motor_kW"] * 1e3]

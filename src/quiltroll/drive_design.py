@@ -13,7 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from quiltroll import gearbox, motors, sizing, tubes
+from quiltroll import gearbox, motors, sizing, tubes, worm_rating
+from quiltroll.scenario import AUTO
 from quiltroll.theory import G_M_S2
 
 NAMES = {"one_end": "one motor at one end", "middle": "one motor in the middle", "two_ends": "two-end drive"}
@@ -79,6 +80,7 @@ class Design:
     brake_case: str = ""
     tube_mass_kg: float = 0.0
     cost: float = math.inf
+    worms: tuple[worm_rating.WormStage, ...] = ()
 
     @property
     def feasible(self) -> bool:
@@ -113,11 +115,16 @@ class Design:
                "installed_kW": self.installed_kW, "motor_rated_Nm": m.rated_Nm if m else None,
                "motor_governing": m.governing if m else None, "gearbox": self.gear.describe(),
                "gear_ratio": self.gear.ratio, "gear_efficiency": self.gear.efficiency,
+               "gear_start_efficiency": self.gear.start_efficiency,
                "motor_speed_rpm": self.motor_speed_rpm, "output_speed_rpm": motors.rpm(self.output_speed_rad_s),
                "self_locking_static": self.gear.locks_static, "self_locking_dynamic": self.gear.locks_dynamic,
                "tube": tube_name(self.tube), "tube_mass_kg": self.tube_mass_kg,
                "brake_required_Nm": self.brake_required_Nm, "brake_Nm": self.brake_Nm,
                "cost": self.cost, "feasible": self.feasible, "governing": "{} ({})".format(*self.governing)}
+        if self.worms:  # the output's worm stage (the last), the one that carries the most
+            w = self.worms[-1]
+            out.update(worm_centre_mm=1e3 * w.centre_m, worm_diameter_mm=1e3 * w.worm_m, worm_sliding_m_s=w.sliding_m_s,
+                       worm_friction=w.friction, worm_rating_Nm=w.rating_Nm, worm_slender=w.slender)
         out.update(self.shaft)
         for k, (u, case) in self.checks.items():
             out[f"{k}_utilisation"] = u
@@ -163,36 +170,97 @@ def shaft_checks(sc, loads: list[CaseLoad], layout: str, t: tubes.Tube, stall_Nm
     return checks, out
 
 
-def evaluate(sc, loads: list[CaseLoad], layout: str, family: str, t: tubes.Tube, power_W: float | None = None) -> Design:
-    """The design of ``layout``, gearbox ``family`` and tube ``t`` for ``loads``: the smallest motor
-    that meets every motor criterion over the operating cases (or the rating ``power_W``), and
-    every check."""
-    sz, mo = sc.sizing, sc.motor
-    n = 2 if layout == "two_ends" else 1
-    omega = math.radians(sc.drive.speed_deg_s)
-    n_motor = motors.rated_speed_rpm(sz.poles, sz.supply_hz, mo.rated_slip)
-    gear = gearbox.design(family, gearbox.ratio_for(n_motor, omega), math.radians(sz.worm_lead_angle_deg),
-                          sz.worm_friction_static, sz.worm_friction_dynamic)
-    lim = motors.MotorLimits(motors.service_factor(sz.hours_per_day, sz.load_class), mo.breakdown_factor,
-                             mo.locked_rotor_factor, sz.voltage_min)
+def _requirements(loads: list[CaseLoad], n: int, lim: motors.MotorLimits, gear: gearbox.Gearbox):
+    """Each motor criterion's rated output torque over the operating cases, and its case; the
+    start at the gearbox's efficiency from rest (a worm starts at its friction at rest)."""
     required, case_of = {}, {}
     for c in loads:
         if not c.operating:
             continue
         req = motors.requirements(motors.Duty(c.rms_Nm / n, c.design_Nm / n, c.start_Nm / n, c.climb_s), lim)
+        req["starting"] *= gear.efficiency / gear.start_efficiency
         for k, v in req.items():
             if v > required.get(k, -math.inf):
                 required[k], case_of[k] = v, c.name
+    return required, case_of
+
+
+def _gear(sc, family: str, ratio: float, n_motor: float, sizes: list[int] | None):
+    """The gearbox of ``family`` for ``ratio``, its worm stages rated at the centre distances
+    ``sizes`` (indices of :data:`quiltroll.worm_rating.CENTRE_DISTANCES_M`, from the input on; None:
+    the smallest): the gearbox, and the worm stages' ratings (a worm's friction from its sliding
+    speed where ``worm_friction_dynamic`` is "auto")."""
+    sz = sc.sizing
+    lead = math.radians(sz.worm_lead_angle_deg)
+    shape = gearbox.design(family, ratio, lead, sz.worm_friction_static, 0.0)
+    speeds = shape.input_rpm(n_motor)
+    at = [i for i, s in enumerate(shape.stages) if s.kind == "worm"]
+    sizes = sizes or [0] * len(at)
+    worms = [worm_rating.stage(worm_rating.CENTRE_DISTANCES_M[k], shape.stages[i].ratio, lead, speeds[i],
+                               sz.worm_wheel_casting) for k, i in zip(sizes, at)]
+    mu = tuple(w.friction for w in worms) if sz.worm_friction_dynamic == AUTO else sz.worm_friction_dynamic
+    return gearbox.design(family, ratio, lead, sz.worm_friction_static, mu), worms, at
+
+
+def _gear_checks(sc, loads, n: int, gear: gearbox.Gearbox, worms, at, stall_Nm: float):
+    """Each worm stage's torques against its rating (worst stage): ``gear_duty`` the AGMA service
+    factor times the RMS torque, ``gear_peak`` the design peak (a peak that recurs every turn, not
+    an occasional one: no factor), ``gear_stall`` the motors' breakdown torque (per motor, at the
+    output) within ``gear_peak_factor`` times the rating. Returns the checks and each stage's
+    worst utilisation."""
+    sz = sc.sizing
+    sf = motors.service_factor(sz.hours_per_day, sz.load_class)
+    op = [c for c in loads if c.operating]
+    checks, worst = {}, [0.0] * len(worms)
+    cases = {"gear_duty": [(sf * c.rms_Nm / n, c.name) for c in op],
+             "gear_peak": [(c.design_Nm / n, c.name) for c in op],
+             "gear_stall": [(stall_Nm / sz.gear_peak_factor, "stall")] if math.isfinite(stall_Nm) else []}
+    for key, pairs in cases.items():
+        best = (0.0, "")
+        for torque, name in pairs:
+            stage_t = gear.output_torques_Nm(torque)
+            for j, (w, i) in enumerate(zip(worms, at)):
+                u = stage_t[i] / w.rating_Nm
+                worst[j] = max(worst[j], u)
+                best = max(best, (u, name))
+        if pairs:
+            checks[key] = best
+    return checks, worst
+
+
+def evaluate(sc, loads: list[CaseLoad], layout: str, family: str, t: tubes.Tube, power_W: float | None = None) -> Design:
+    """The design of ``layout``, gearbox ``family`` and tube ``t`` for ``loads``: the smallest motor
+    that meets every motor criterion over the operating cases (or the rating ``power_W``), each worm
+    stage the smallest size whose rating carries it (the motor chosen again on each size's
+    efficiency), and every check."""
+    sz, mo = sc.sizing, sc.motor
+    n = 2 if layout == "two_ends" else 1
+    omega = math.radians(sc.drive.speed_deg_s)
+    n_motor = motors.rated_speed_rpm(sz.poles, sz.supply_hz, mo.rated_slip)
+    ratio = gearbox.ratio_for(n_motor, omega)
+    lim = motors.MotorLimits(1.0, mo.breakdown_factor, mo.locked_rotor_factor, sz.voltage_min)
     series = [power_W] if power_W is not None else motors.IEC_RATED_POWER_W
-    choice = motors.select_motor(required, omega, gear.efficiency, series) if required else None
-    if choice is None and power_W is not None and required:  # the given rating, short: judged as it is
-        choice = motors.MotorChoice(power_W, motors.rated_output_torque_Nm(power_W, omega, gear.efficiency), required)
-    d = Design(layout, gear, t, choice, n, omega, n_motor, tube_mass_kg=tube_mass_kg(sc, t))
+    sizes = None
+    while True:
+        gear, worms, at = _gear(sc, family, ratio, n_motor, sizes)
+        required, case_of = _requirements(loads, n, lim, gear)
+        choice = motors.select_motor(required, omega, gear.efficiency, series) if required else None
+        if choice is None and power_W is not None and required:  # the given rating, short: judged as it is
+            choice = motors.MotorChoice(power_W, motors.rated_output_torque_Nm(power_W, omega, gear.efficiency), required)
+        stall = mo.breakdown_factor * choice.rated_Nm if choice is not None else math.inf  # per motor, at the output
+        gchecks, worst = _gear_checks(sc, loads, n, gear, worms, at, stall)
+        sizes = [w_k for w_k in (sizes or [0] * len(worms))]
+        grow = [j for j, u in enumerate(worst) if u > 1.0 + 1e-9 and sizes[j] + 1 < len(worm_rating.CENTRE_DISTANCES_M)]
+        if not grow:
+            break
+        for j in grow:
+            sizes[j] += 1
+    d = Design(layout, gear, t, choice, n, omega, n_motor, tube_mass_kg=tube_mass_kg(sc, t), worms=tuple(worms))
     if choice is not None:
         for k, v in required.items():
             d.checks[k] = (v / choice.rated_Nm, case_of[k])
-    stall = n * mo.breakdown_factor * choice.rated_Nm if choice is not None else math.inf
-    checks, d.shaft = shaft_checks(sc, loads, layout, t, stall)
+    d.checks.update(gchecks)
+    checks, d.shaft = shaft_checks(sc, loads, layout, t, n * stall)
     d.checks.update(checks)
     hold = max(c.holding_Nm for c in loads) / n
     d.brake_required_Nm = sizing.brake_at_motor_Nm(hold, gear.ratio, sz.brake_factor)

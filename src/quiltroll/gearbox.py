@@ -51,11 +51,14 @@ def self_locks(lead_angle_rad: float, friction: float) -> bool:
 
 @dataclass(frozen=True)
 class Stage:
-    """One stage: ``kind`` (helical, worm, cycloidal), ``ratio`` [-], ``efficiency`` [-]."""
+    """One stage: ``kind`` (helical, worm, cycloidal), ``ratio`` [-], ``efficiency`` [-] running,
+    and ``start_efficiency`` [-] from rest (None: the running one; a worm starts at its friction at
+    rest, which is higher)."""
 
     kind: str
     ratio: float
     efficiency: float
+    start_efficiency: float | None = None
 
 
 @dataclass(frozen=True)
@@ -75,7 +78,31 @@ class Gearbox:
 
     @property
     def efficiency(self) -> float:
+        """Running efficiency [-]: every stage at its sliding friction."""
         return math.prod(s.efficiency for s in self.stages)
+
+    @property
+    def start_efficiency(self) -> float:
+        """Efficiency [-] of a start from rest: a worm stage at its friction at rest."""
+        return math.prod(s.efficiency if s.start_efficiency is None else s.start_efficiency for s in self.stages)
+
+    def input_rpm(self, motor_rpm: float) -> list[float]:
+        """Each stage's input speed [r/min], from the input on, the motor at ``motor_rpm``."""
+        out, n = [], motor_rpm
+        for s in self.stages:
+            out.append(n)
+            n /= s.ratio
+        return out
+
+    def output_torques_Nm(self, output_Nm: float) -> list[float]:
+        """Each stage's output torque [N m], from the input on, when the gearbox gives
+        ``output_Nm`` running: a stage's output drives every later stage through its ratio and
+        efficiency."""
+        out, t = [], output_Nm
+        for s in reversed(self.stages):
+            out.append(t)
+            t /= s.ratio * s.efficiency
+        return out[::-1]
 
     @property
     def locks_static(self) -> bool:
@@ -101,13 +128,30 @@ def _split(ratio: float, max_stage: float) -> list[float]:
 
 
 def design(family: str, ratio: float, lead_angle_rad: float, friction_static: float,
-           friction_dynamic: float) -> Gearbox:
+           friction_dynamic: float | tuple[float, ...]) -> Gearbox:
     """A gearbox of ``family`` for ``ratio`` [-]: the fewest stages within each kind's largest
-    ratio. A worm stage runs at the sliding friction ``friction_dynamic`` (its efficiency) and holds
-    at rest by ``friction_static``; helical-worm puts as much of the ratio on the worm as it takes."""
+    ratio. A worm stage runs at the sliding friction ``friction_dynamic`` (one for all worm stages,
+    or one each from the input on: its efficiency), and starts and holds at rest by
+    ``friction_static``; helical-worm puts as much of the ratio on the worm as it takes. The
+    gearbox's ``friction_dynamic`` is the least of the worm stages' (the one that locks last)."""
     if family not in FAMILIES:
         raise ValueError(f"family must be one of {FAMILIES}; got {family!r}")
-    worm = worm_efficiency(lead_angle_rad, friction_dynamic)
+    box = _stages(family, ratio, worm_efficiency(lead_angle_rad, 0.0))
+    n_worm = sum(s.kind == "worm" for s in box)
+    if not n_worm:
+        return Gearbox(family, tuple(box))
+    mus = tuple(friction_dynamic) if isinstance(friction_dynamic, tuple) else (friction_dynamic,) * n_worm
+    if len(mus) != n_worm:
+        raise ValueError(f"friction_dynamic must give one friction for each of the {n_worm} worm stages; got {len(mus)}")
+    it = iter(mus)
+    start = worm_efficiency(lead_angle_rad, friction_static)
+    stages = tuple(Stage("worm", s.ratio, worm_efficiency(lead_angle_rad, next(it)), start) if s.kind == "worm" else s
+                   for s in box)
+    return Gearbox(family, stages, lead_angle_rad, friction_static, min(mus))
+
+
+def _stages(family: str, ratio: float, worm: float) -> list[Stage]:
+    """The stages of ``family`` for ``ratio``, a worm stage at efficiency ``worm``."""
     if family == "helical":
         stages = [Stage("helical", r, HELICAL_EFFICIENCY) for r in _split(ratio, HELICAL_MAX_RATIO)]
     elif family == "cycloidal":
@@ -119,9 +163,7 @@ def design(family: str, ratio: float, lead_angle_rad: float, friction_static: fl
         rest = ratio / on_worm
         stages = ([Stage("helical", r, HELICAL_EFFICIENCY) for r in _split(rest, HELICAL_MAX_RATIO)] if rest > 1.0
                   else []) + [Stage("worm", on_worm, worm)]
-    if not any(s.kind == "worm" for s in stages):
-        return Gearbox(family, tuple(stages))
-    return Gearbox(family, tuple(stages), lead_angle_rad, friction_static, friction_dynamic)
+    return stages
 
 
 def ratio_for(motor_speed_rpm: float, output_speed_rad_s: float) -> float:

@@ -58,12 +58,13 @@ class Duty:
 @dataclass(frozen=True)
 class MotorLimits:
     """A motor design's capabilities relative to its rated torque and the supply: the
-    ``service_factor`` [-] on the thermal load (from :func:`service_factor`), ``breakdown_factor``
+    ``thermal_factor`` [-] on the thermal load (1: an S1 rating carries the duty's RMS torque; the
+    AGMA service factor of :func:`service_factor` rates the gearbox, not the motor), ``breakdown_factor``
     and ``locked_rotor_factor`` [-] (breakdown and locked-rotor torque over rated), and the lowest
     supply voltage ``voltage_min`` [-] (a fraction of rated) at which it must still pull through: an
     induction motor's torque goes with the voltage squared."""
 
-    service_factor: float
+    thermal_factor: float
     breakdown_factor: float
     locked_rotor_factor: float
     voltage_min: float
@@ -72,16 +73,17 @@ class MotorLimits:
 def requirements(duty: Duty, lim: MotorLimits) -> dict[str, float]:
     """The rated output torque [N m] each criterion asks of a motor:
 
-    - ``thermal``: the service factor times the roll-up's RMS torque (an S1 rating against a short
-      duty, S2/S3 of IEC 60034-1; a factor under 1 credits the short daily running, as AGMA's
-      tables do);
+    - ``thermal``: the thermal factor times the roll-up's RMS torque (an S1 rating against the
+      duty's RMS: no credit for the short daily running of an S2/S3 duty, IEC 60034-1);
     - ``overload``: the design peak within the 60 % excess torque of IEC 60034-1 for 15 s, where the
       peak lasts no longer (else at rated torque);
     - ``breakdown``: the peak below the breakdown torque at the lowest voltage;
-    - ``starting``: the start-up's torque below the locked-rotor torque at the lowest voltage."""
+    - ``starting``: the start-up's torque below the locked-rotor torque at the lowest voltage (at
+      the gearbox's running efficiency: :mod:`quiltroll.drive_design` scales it to the efficiency
+      from rest)."""
     v2 = lim.voltage_min ** 2
     short = duty.climb_s is None or duty.climb_s <= OVERLOAD_S
-    return {"thermal": lim.service_factor * duty.rms_Nm,
+    return {"thermal": lim.thermal_factor * duty.rms_Nm,
             "overload": duty.peak_Nm / (OVERLOAD_TORQUE if short else 1.0),
             "breakdown": duty.peak_Nm / (lim.breakdown_factor * v2),
             "starting": duty.start_Nm / (lim.locked_rotor_factor * v2)}

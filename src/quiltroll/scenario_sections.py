@@ -321,7 +321,8 @@ class Numerics:
 
     ``timestep_s`` [s] or "auto" (from the stiffest element); ``duration_s`` [s] or "auto";
     ``stop_margin_m`` stop when this much quilt is left unrolled [m]; ``record_interval_s`` [s];
-    ``solver_iterations``;
+    ``solver_iterations``; ``solver_tolerance``: the Newton solver stops a step when its cost
+    falls by less than this, relative (MuJoCo's ``opt.tolerance``);
     ``max_penetration_m`` contact depth counted as divergence [m], or "auto": the quilt's
     thickness (a felt contact compresses at most a layer's thickness); ``sleep_ahead_m`` [m], "auto"
     or 0: laid quilt farther than this up the roof from the roll sleeps (:mod:`quiltroll.sleeping`);
@@ -335,6 +336,7 @@ class Numerics:
     stop_margin_m: float = _f(0, 100, lo_open=False)
     record_interval_s: float = _f(0, 10)
     solver_iterations: int = _i(1, 10000)
+    solver_tolerance: float = _f(0, 1)
     max_penetration_m: float | str = _f(0, 1, auto=True)
     sleep_ahead_m: float | str = _f(0, 1000, lo_open=False, auto=True)
     core_turns: float = _f(0, 100, lo_open=False, unit="")

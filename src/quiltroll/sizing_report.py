@@ -14,8 +14,11 @@ import pandas as pd
 from quiltroll import atomic, motors, report, runfolder, sweep
 from quiltroll.drive_design import NAMES, Design, tube_name
 
-CRITERIA = {"thermal": "thermal duty (service factor x RMS torque)", "overload": "overload (1.6 x rated for 15 s)",
-            "breakdown": "breakdown torque at the lowest voltage", "starting": "starting torque at the lowest voltage",
+CRITERIA = {"thermal": "thermal duty (RMS torque)", "overload": "overload (1.6 x rated for 15 s)",
+            "breakdown": "breakdown torque at the lowest voltage",
+            "starting": "restart torque at the lowest voltage and the worm's friction at rest",
+            "gear_duty": "gearbox duty (service factor x RMS, AGMA 6034 rating)",
+            "gear_peak": "gearbox peak (AGMA 6034 rating)", "gear_stall": "gearbox at a stall (momentary rating)",
             "strength": "shaft strength", "twist": "shaft twist (edge lag)", "brake": "brake size"}
 
 
@@ -114,7 +117,10 @@ DESIGN_COLS = [("layout", "layout", ""), ("motors", "motors", ""), ("motor_kW", 
                ("motor_governing", "motor governed by", ""), ("thermal_utilisation", "thermal", ".2f"),
                ("overload_utilisation", "overload", ".2f"), ("breakdown_utilisation", "breakdown", ".2f"),
                ("starting_utilisation", "restart", ".2f"), ("gear_ratio", "ratio", ".0f"),
-               ("gear_efficiency", "gear eff.", ".2f"), ("tube", "tube", ""),
+               ("gear_efficiency", "gear eff.", ".2f"), ("gear_start_efficiency", "eff. from rest", ".2f"),
+               ("worm_centre_mm", "worm size [mm]", ".0f"), ("gear_duty_utilisation", "gear duty", ".2f"),
+               ("gear_peak_utilisation", "gear peak", ".2f"), ("gear_stall_utilisation", "gear stall", ".2f"),
+               ("tube", "tube", ""),
                ("shaft_safety_factor", "shaft safety", ".2f"), ("twist_deg_per_m", "twist [deg/m]", ".2f"),
                ("edge_lag_mm", "edge lag [mm]", ".0f"), ("brake_Nm", "brake at motor [N m]", "g"),
                ("cost", "cost", ".0f"), ("governing", "nearest its limit", "")]
@@ -126,11 +132,13 @@ def _method(sc, quick: bool) -> str:
     return (("Loads from the semi-analytic roll (quiltroll.roll_model), no simulation. " if quick else
              "Loads from the simulations; the design torque is the 1 s peak plus its grid error (a companion on "
              "half the rows). ")
-            + f"Motor: rated torque through the gearbox covers the AGMA service factor {sf:g} ({sz.hours_per_day:g} h a "
-            f"day, {sz.load_class} load) x the roll-up's RMS torque, and the design peak within 1.6 x rated "
-            f"(IEC 60034-1, 15 s), breakdown ({sc.motor.breakdown_factor:g} x rated) and the start within locked-rotor "
-            f"torque ({sc.motor.locked_rotor_factor:g} x rated), both at {sz.voltage_min:.0%} voltage. Utilisations "
-            f"above 1 fail. Shaft: von Mises of torsion and the roll's bending between supports "
+            + f"Motor: rated torque through the gearbox covers the roll-up's RMS torque, "
+            f"the design peak within 1.6 x rated (IEC 60034-1, 15 s), breakdown ({sc.motor.breakdown_factor:g} x rated) "
+            f"and the restart within locked-rotor torque at the worm's efficiency from rest (friction "
+            f"{sz.worm_friction_static:g}): {sc.motor.locked_rotor_factor:g} x rated, both at {sz.voltage_min:.0%} voltage. Gearbox: each worm stage "
+            f"the smallest centre distance whose AGMA 6034 rating carries the AGMA service factor {sf:g} "
+            f"({sz.hours_per_day:g} h a day, {sz.load_class} load) x the RMS, the design peak, and a stall within "
+            f"{sz.gear_peak_factor:g} x the rating. Utilisations above 1 fail. Shaft: von Mises of torsion and the roll's bending between supports "
             f"{sz.support_spacing_m:g} m apart, against `shaft.min_safety_factor` {sc.shaft.min_safety_factor:g}; the "
             f"twist's edge lag against {sc.shaft.max_edge_lag_m * 1e3:.0f} mm in the operating conditions (docs/assumptions.md, \"Sizing\").")
 

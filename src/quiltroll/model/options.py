@@ -81,6 +81,7 @@ def set_options(spec: mujoco.MjSpec, sc: Scenario, energy: bool) -> None:
     opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     opt.gravity = [0, 0, -9.81]
     opt.iterations = sc.numerics.solver_iterations
+    opt.tolerance = sc.numerics.solver_tolerance
     # collisions by MuJoCo's native CCD (its default): against a roof cylinder it let long box
     # fragments sink where the roll sits on a gentle slope (11 mm after 0.1 s with a 1.0 m quilt,
     # 1.4 mm with libccd), hence the roof as a convex hull of facets (roof.py)
