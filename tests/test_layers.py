@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "src" / "quiltroll"
 
 LAYERS: list[tuple[str, set[str]]] = [
     ("foundations", {"", "errors", "atomic", "provenance", "interrupt", "pool", "presets", "presets.table2",
-                     "scenario_fields", "scenario_sizing", "scenario_sections", "drive", "motors", "gearbox", "tubes", "machine", "bushing", "felt_law", "summary", "result", "run",
+                     "scenario_fields", "scenario_sizing", "scenario_sections", "drive", "motors", "gearbox", "worm_rating", "tubes", "machine", "bushing", "felt_law", "summary", "result", "run",
                      "run.ledger", "run.stops", "web"}),
     ("scenario", {"geometry", "theory", "grid", "scenario", "conditions", "scenario_io", "sizing", "drive_design"}),
     ("physics and the run", {"felt_contact", "roll_support", "roll_layers", "roll_figures", "roll_model", "model", "model.bits",
