@@ -168,11 +168,17 @@ def test_release_holding_skips_the_reversal_transient():
     ("[conditions.dry]\noperating = false\n", ["--conditions", "dry,snow"], "conditions"),
     ("[conditions.dry]\noperating = 1\n", [], "conditions.dry.operating"),
     ("[sizing]\ngearbox = \"chain\"\n", [], "sizing.gearbox"),
+    ("", ["--conditions", "dry,,wet"], "--conditions"),  # an empty name is a typo, not a condition
+    ("[drive]\nspeed_deg_s = 0.0001\n", [], "drive.speed_deg_s"),  # an 8.55e7:1 gearbox
 ])
 def test_bad_input_is_a_one_line_error(tmp_path, capsys, extra, argv, field):
     p = tmp_path / "s.toml"
     p.write_text("[quilt]\ngrid = \"reduced\"\n" + extra)
-    assert cli.main(["size", str(p), "--out", str(tmp_path / "o"), *argv]) == 2
+    try:
+        code = cli.main(["size", str(p), "--out", str(tmp_path / "o"), *argv])
+    except SystemExit as stop:  # argparse's own refusals exit from the parser
+        code = stop.code
+    assert code == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"quiltroll: error: {field}") and "\n" not in err
     assert not (tmp_path / "o").exists()

@@ -75,9 +75,12 @@ def _dt_list(text: str) -> tuple[float | str, ...]:
 
 
 def _name_list(text: str) -> tuple[str, ...]:
-    values = tuple(v.strip() for v in text.split(",") if v.strip())
-    if not values:
-        raise argparse.ArgumentTypeError(f"must be comma-separated names; got {text!r}")
+    """Comma-separated names, none empty (``dry,,wet`` is a typo, not two names) and none twice."""
+    values = tuple(v.strip() for v in text.split(","))
+    if not values or not all(values):
+        raise argparse.ArgumentTypeError(f"must be comma-separated names, none empty; got {text!r}")
+    if len(set(values)) < len(values):
+        raise argparse.ArgumentTypeError(f"must name each once; got {text!r}")
     return values
 
 

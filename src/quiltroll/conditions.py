@@ -66,6 +66,22 @@ DEFAULTS: dict[str, Condition] = {
     "icy": Condition("icy", friction_roof=0.1, operating=False),
 }
 
+def kinds_unchecked(sc: Scenario, conds: list[Condition]) -> list[str]:
+    """The kinds of :data:`KINDS` that none of ``conds`` is (on scenario ``sc``): wet takes up
+    water, snow carries a snow load, icy lowers the roof's friction, dry does none of these."""
+    def kinds(c: Condition) -> set[str]:
+        out = set()
+        if c.water_uptake > 0:
+            out.add("wet")
+        if (c.snow_load_kPa or 0.0) > 0 or c.snow_depth_m > 0:
+            out.add("snow")
+        if c.friction_roof is not None and c.friction_roof < sc.contact.friction_roof:
+            out.add("icy")
+        return out or {"dry"}
+    seen = set().union(*(kinds(c) for c in conds)) if conds else set()
+    return [k for k in KINDS if k not in seen]
+
+
 def from_table(name: str, table: dict) -> Condition:
     """A condition from a TOML table ``[conditions.NAME]``: ``kind`` (default: NAME if it is a kind)
     picks the defaults, the other keys overlay them. Bad keys or values raise ScenarioError naming

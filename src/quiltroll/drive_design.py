@@ -214,7 +214,7 @@ def _gear_checks(sc, loads, n: int, gear: gearbox.Gearbox, worms, at, stall_Nm: 
     checks, worst = {}, [0.0] * len(worms)
     cases = {"gear_duty": [(sf * c.rms_Nm / n, c.name) for c in op],
              "gear_peak": [(c.design_Nm / n, c.name) for c in op],
-             "gear_stall": [(stall_Nm / sz.gear_peak_factor, "stall")] if math.isfinite(stall_Nm) else []}
+             "gear_stall": [(stall_Nm / sz.gear_peak_factor, "the motor's breakdown torque")] if math.isfinite(stall_Nm) else []}
     for key, pairs in cases.items():
         best = (0.0, "")
         for torque, name in pairs:
@@ -279,13 +279,15 @@ def candidate_tubes(sc, series: str | None = None) -> list[tubes.Tube]:
 def lightest(sc, loads: list[CaseLoad], layout: str, family: str | None = None, series: str | None = None,
              given_first: bool = True) -> Design | None:
     """The layout's design on the given shaft if it carries the load, else on the lightest tube of
-    the series that does (strength and twist); None if none does."""
+    the series that does (strength and twist); if none does, the design on the heaviest tube (it
+    fails: its checks say by how much). None only where there is no tube to try."""
     family = family or sc.sizing.gearbox
     pool = candidate_tubes(sc, series)
     if not given_first:
         pool = pool[1:]
+    d = None
     for t in pool:
         d = evaluate(sc, loads, layout, family, t)
         if d.carries:
             return d
-    return None
+    return d

@@ -206,13 +206,14 @@ class Shaft:
 
 @dataclass(frozen=True)
 class Drive:
-    """Shaft drive: ``speed_deg_s`` [deg/s]; ``direction`` "roll_up" or "release" (roll up, then
+    """Shaft drive: ``speed_deg_s`` [deg/s] (from 0.5: slower, a 60 m roll-up of about 20 turns would
+    take four hours, and its gearbox's ratio pass 17000:1); ``direction`` "roll_up" or "release" (roll up, then
     reverse and unroll); position-servo gains ``servo_kp_Nm_rad`` [N m/rad] and
     ``servo_kv_Nms_rad`` [N m s/rad] of the single-drive layout; ``speed_mismatch`` [-] of the
     double layout: the left motor's command is ``(1 + m/2)`` and the right's ``(1 - m/2)`` times
     the speed."""
 
-    speed_deg_s: float = _f(0, 360, unit="deg/s")
+    speed_deg_s: float = _f(0.5, 360, lo_open=False, unit="deg/s")
     direction: str = _c("roll_up", "release")
     servo_kp_Nm_rad: float = _f(0, 1e7)
     servo_kv_Nms_rad: float = _f(0, 1e6, lo_open=False)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from quiltroll import atomic, motors, report, runfolder, sweep
+from quiltroll import atomic, conditions, motors, report, runfolder, sweep
 from quiltroll.drive_design import NAMES, Design, tube_name
 
 CRITERIA = {"thermal": "thermal duty (RMS torque)", "overload": "overload (1.6 x rated for 15 s)",
@@ -61,28 +61,55 @@ def _cases_text(sc, crow: list[dict]) -> str:
                if other else "") + ".")
 
 
-def answer(sc, designs: dict, crow: list[dict], confirm: dict | None) -> str:
-    """The opening paragraph."""
+def answer(sc, designs: dict, crow: list[dict], confirm: dict | None, quick: bool = False) -> str:
+    """The opening paragraph (``quick``: the loads on another tube came from the semi-analytic roll
+    again, not from a simulation)."""
     d = best(designs)
     if d is None:
         if not crow:
             return "No condition ran past its start-up: nothing to size." + _unfinished(crow)
-        return ("No design meets every limit with the layouts, the gearbox and the tubes allowed: see the table "
-                "for each layout's shortfall." + _unfinished(crow))
+        return ("No design meets every limit with the layouts, the gearbox and the tubes allowed. "
+                + shortfalls(designs) + _unfinished(crow))
     text = f"For this greenhouse: {describe(sc, d)}; {governing_text(d)}." + _cases_text(sc, crow) + _two_methods(crow)
     if confirm is not None:
         steps = "; ".join(f"on the {r['tube']} tube for {', '.join(r['rerun'])}" for r in confirm["rounds"])
+        again = "Recomputed by the semi-analytic roll" if quick else "Simulated again"
         if confirm["confirmed"]:
-            text += f" Simulated again {steps}: confirmed."
+            text += f" {again} {steps}: confirmed."
         else:
             f = confirm["first"]
-            text += (f" Simulated again {steps}: the first pick ({f.motors} x {f.motor.power_W / 1e3:g} kW, "
+            text += (f" {again} {steps}: the first pick ({f.motors} x {f.motor.power_W / 1e3:g} kW, "
                      f"{NAMES[f.layout]}, {tube_name(f.tube)}) fell short on its own tube's loads and the design "
                      f"above replaced it" + ("." if confirm["settled"] else
                                             "; its own tube was not simulated (the rounds ran out)."))
     elif d.tube.series == "given":
         text += " The design keeps the simulated tube: no second simulation needed."
     return text + _unfinished(crow)
+
+
+def unchecked(sc, conds) -> str:
+    """A sentence naming the kinds of condition (dry, wet, snow, icy) that none sized was, or ''."""
+    missing = conditions.kinds_unchecked(sc, list(conds))
+    return (f" Not checked: {', '.join(missing)} (no condition of {'that kind' if len(missing) == 1 else 'those kinds'} "
+            "was sized; add it to --conditions).") if missing else ""
+
+
+def shortfalls(designs: dict) -> str:
+    """Each layout's failed limits, worst first (a utilisation over 1: by how much it falls short)."""
+    parts = []
+    for lay, d in designs.items():
+        if d is None:
+            continue
+        if d.motor is None:
+            parts.append(f"{NAMES[lay]}: no motor of the series is large enough")
+            continue
+        bad = sorted(((u, k, case) for k, (u, case) in d.checks.items() if u > 1.0 + 1e-9), reverse=True)
+        if d.brake_Nm is None:
+            bad.append((math.inf, "brake", d.brake_case))
+        parts.append(f"{NAMES[lay]} ({d.motors} x {d.motor.power_W / 1e3:g} kW, {tube_name(d.tube)}): "
+                     + ", ".join(f"{CRITERIA[k]} {u:.2f} x its limit ({case})" if math.isfinite(u)
+                                 else f"no brake size holds {case}'s torque" for u, k, case in bad))
+    return "Shortfalls: " + "; ".join(parts) + "." if parts else ""
 
 
 def _two_methods(crow: list[dict]) -> str:

@@ -104,7 +104,7 @@ def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition],
         designs, confirm = {lay: drive_design.lightest(base, loads, lay) for lay in layouts}, None
     else:
         designs, confirm = _settle(base, crow, layouts, simulate)
-    text = sizing_report.answer(base, designs, crow, confirm)
+    text = sizing_report.answer(base, designs, crow, confirm) + sizing_report.unchecked(base, conds)
     sizing_report.write(out, base, conds, designs, crow, text, stopped, not_run, confirm=confirm)
     return SizingResult([d.row() for d in designs.values() if d], text, results, stopped, not_run, crow)
 
@@ -206,7 +206,7 @@ def _size_quick(out: Path, base: Scenario, conds, scs: dict, layouts) -> SizingR
         return [model_row(under(base, c, t), c)[0] for c in conds if c.name in names]
 
     designs, confirm = _settle(base, crow, layouts, simulate)
-    text = sizing_report.answer(base, designs, crow, confirm) + (
+    text = sizing_report.answer(base, designs, crow, confirm, quick=True) + sizing_report.unchecked(base, conds) + (
         " Quick: from the semi-analytic roll (quiltroll.roll_model), no simulation; `quiltroll size` confirms it.")
     sizing_report.write(out, base, conds, designs, crow, text, [], [], quick=True, confirm=confirm)
     return SizingResult([d.row() for d in designs.values() if d], text, {}, [], [], crow)
@@ -226,6 +226,6 @@ def _size_optimise(out: Path, base: Scenario, conds, scs: dict, layouts, quick: 
             loads = case_loads(_overlay(found["loads_rows"][drive_design.tube_name(d.tube)], rows))
             check = drive_design.evaluate(base, loads, d.layout, d.gear.family, d.tube, power_W=d.motor.power_W)
             confirms.append({"design": d, "simulated": check, "rerun": [r["condition"] for r in rows], "rows": rows})
-    text = sizing_report.optimise_answer(base, found, confirms)
+    text = sizing_report.optimise_answer(base, found, confirms) + sizing_report.unchecked(base, conds)
     sizing_report.write_search(out, base, conds, found, confirms, text)
     return SizingResult([d.row() for d in found["finalists"]], text, results, [], [], search=found)
