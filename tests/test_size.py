@@ -53,9 +53,12 @@ def test_size_writes_tables_json_report_and_figures(sized):
 def test_designs_follow_the_conditions_by_hand(sized):
     info = _info(sized)
     cond = {r["condition"]: r for r in info["condition_rows"]}
-    for r in cond.values():  # the design torque: the 1 s peak plus its change from half the 20 rows
+    for r in cond.values():  # the design torque: the 1 s peak plus its change from half the 20 rows, or
+        # the semi-analytic band's top where that is larger
         assert (r["rows"], r["companion_rows"]) == (20, 10)
-        assert r["design_Nm"] == pytest.approx(r["peak_1s_Nm"] + abs(r["peak_1s_Nm"] - r["companion_peak_1s_Nm"]))
+        own = r["peak_1s_Nm"] + abs(r["peak_1s_Nm"] - r["companion_peak_1s_Nm"])
+        assert r["design_Nm"] == pytest.approx(max(own, r["model_peak_1s_top_Nm"]))
+        assert r["model_peak_1s_top_Nm"] >= r["model_peak_1s_Nm"]
     # the dry run's RMS over its roll-up, from its own folder's records
     ts = pd.read_csv(sized / "dry" / "timeseries.csv")
     up = ts[ts["phase"] == 0]
@@ -78,9 +81,11 @@ def test_designs_follow_the_conditions_by_hand(sized):
         assert d["gear_start_efficiency"] == pytest.approx(0.3545, abs=1e-4) and start_eff == pytest.approx(0.3545, abs=1e-4)
         restart = max(cond["dry"]["start_Nm"], cond["dry"]["design_Nm"])  # a restart anywhere on the path
         need = {"thermal": cond["dry"]["rms_Nm"] / n,  # an S1 rating on the RMS: no AGMA credit on the motor
-                "overload": cond["dry"]["design_Nm"] / n / 1.6,
+                # the peak comes back every turn (the roll-up winds more than one): no 1.6 x allowance
+                "overload": cond["dry"]["design_Nm"] / n,
                 "breakdown": cond["dry"]["design_Nm"] / n / (2.5 * 0.81),
                 "starting": restart / n * d["gear_efficiency"] / start_eff / (2.0 * 0.81)}
+        assert cond["dry"]["roll_up_s"] * 16.8 / 360.0 > 1.0
         for k, v in need.items():
             assert d[f"{k}_utilisation"] * rated == pytest.approx(v, rel=1e-9) and d[f"{k}_case"] == "dry"
         smaller = [p for p in motors.IEC_RATED_POWER_W if p < d["motor_kW"] * 1e3]
@@ -203,8 +208,9 @@ def test_edge_lag_is_the_twist_on_the_roll_radius_by_hand():
 
 def test_the_design_peak_is_the_1s_peak_plus_its_grid_error():
     """The 60 m snow case's 1 s peak of 4470 N m with a companion on half the rows at 4000 N m: the
-    grid error is 470 N m and the design torque 4940 N m, which the overload criterion divides by
-    1.6 (3087.5 N m from the middle) and the shaft carries half of from the middle."""
+    grid error is 470 N m and the design torque 4940 N m, which the rated torque must carry (a peak
+    that recurs every turn: no 1.6 x overload allowance; the row gives no turns, so it is assumed to
+    recur) and the shaft carries half of from the middle."""
     from quiltroll import sizing_study
 
     cond = {"condition": "wet", "areal_density_kg_m2": 4.8, "peak_Nm": 4600.0, "peak_1s_Nm": 4470.0,
@@ -216,7 +222,7 @@ def test_the_design_peak_is_the_1s_peak_plus_its_grid_error():
     assert load.start_Nm == 4940.0  # a restart anywhere on the path: the design peak, not the start-up's 300
     sc = scenario_io.load("liaoshen_60x8")
     d = drive_design.evaluate(sc, [load], "middle", "helical_worm", drive_design.given_tube(sc))
-    assert d.checks["overload"][0] * d.motor.rated_Nm == pytest.approx(4940.0 / 1.6)
+    assert d.checks["overload"][0] * d.motor.rated_Nm == pytest.approx(4940.0)
     assert d.shaft["shaft_twist_deg"] == pytest.approx(math.degrees(2470.0 * 30.0 / (2 * 7.93e10 * 1.1762e-6)), rel=1e-3)
 
 

@@ -31,6 +31,8 @@ def test_motor_criteria_by_hand():
     assert req["starting"] == pytest.approx(1111.11, rel=1e-5)  # 1800 / (2.0 x 0.81)
     # a peak that lasts 20 s is past the 15 s of excess torque: the rating itself must carry it
     assert motors.requirements(motors.Duty(600.0, 2000.0, 1800.0, 20.0), lim)["overload"] == pytest.approx(2000.0)
+    # so must a 5 s peak that comes back every turn: IEC 60034-1's excess torque is an occasional withstand
+    assert motors.requirements(motors.Duty(600.0, 2000.0, 1800.0, 5.0, recurs=True), lim)["overload"] == pytest.approx(2000.0)
     # the smallest IEC rating: 1250 N m at 1.37 r/min (0.143117 rad/s) through 0.6 asks
     # 1250 x 0.143117 / 0.6 = 298.2 W: 370 W (250 W gives 0.6 x 250 / 0.143117 = 1048 N m)
     pick = motors.select_motor(req, 0.143117, 0.6)
@@ -161,7 +163,7 @@ def test_the_searchs_choice_on_a_case_small_enough_to_enumerate_by_hand():
     = 87 mm <= 150: feasible. Cost 250 x kW + kg: two ends on DN50, 60 + 317.7 = 377.7; the
     middle on DN50, 62.5 + 317.7 = 380.2, the runner-up, 2.5 dearer by 0.01 kW."""
     sc = _liaoshen()
-    load = [drive_design.CaseLoad("dry", True, 600.0, 2000.0, 2000.0, 800.0, 2.4, 0.25, 5.0)]
+    load = [drive_design.CaseLoad("dry", True, 600.0, 2000.0, 2000.0, 800.0, 2.4, 0.25, 5.0, recurs=False)]
     gb = {t.dn: t for t in tubes.tubes("gbt3091")}
     pool = [(gb[50], load), (gb[80], load)]
     designs, feasible, picks = design_search.evaluate_all(sc, pool, ("middle", "two_ends"), ("helical",))
@@ -177,15 +179,15 @@ def test_the_searchs_choice_on_a_case_small_enough_to_enumerate_by_hand():
     assert design_search.pareto(designs) == [win]  # it beats every other on power and on mass
     # a load half again as large breaks DN50 (1500 N m: 235 / 144.9 = 1.62 < 2); DN65 76.1 x 4.0
     # (J = 1.1811e-6 m^4: tau = 1500 x 0.03805 / J = 48.3 MPa, 235 / 83.7 = 2.8) is the lightest that holds
-    big = [drive_design.CaseLoad("dry", True, 900.0, 3000.0, 3000.0, 800.0, 2.4, 0.25, 5.0)]
+    big = [drive_design.CaseLoad("dry", True, 900.0, 3000.0, 3000.0, 800.0, 2.4, 0.25, 5.0, recurs=False)]
     best = drive_design.lightest(sc, big, "two_ends", "helical", "gbt3091", given_first=False)
     assert best.tube.dn == 65 and best.feasible and best.shaft["shaft_safety_factor"] == pytest.approx(2.81, abs=0.01)
 
 
 def test_a_non_operating_condition_sizes_the_shaft_and_the_brake_not_the_motor():
     sc = _liaoshen()
-    dry = drive_design.CaseLoad("dry", True, 600.0, 2000.0, 2000.0, 800.0, 2.4, 0.25, 5.0)
-    snow = drive_design.CaseLoad("snow", False, 1800.0, 6000.0, 6000.0, 4000.0, 7.4, 0.25, 5.0)
+    dry = drive_design.CaseLoad("dry", True, 600.0, 2000.0, 2000.0, 800.0, 2.4, 0.25, 5.0, recurs=False)
+    snow = drive_design.CaseLoad("snow", False, 1800.0, 6000.0, 6000.0, 4000.0, 7.4, 0.25, 5.0, recurs=False)
     d = drive_design.evaluate(sc, [dry, snow], "middle", "helical", drive_design.given_tube(sc))
     alone = drive_design.evaluate(sc, [dry], "middle", "helical", drive_design.given_tube(sc))
     assert d.motor.power_W == alone.motor.power_W  # the motor is the dry one's

@@ -8,6 +8,7 @@ import pandas as pd
 import pytest
 
 from quiltroll import cli, presets, tubes
+from quiltroll.sizing_loads import design_torque
 
 
 def _quick(tmp_path, scenario: str, *argv: str) -> dict:
@@ -71,3 +72,12 @@ def test_each_templates_answer_is_pinned(tmp_path, template):
     for k in ("thermal", "overload", "breakdown", "starting", "gear_duty", "gear_peak", "gear_stall", "strength"):
         assert best[f"{k}_utilisation"] <= 1.0, k
     assert best["gear_start_efficiency"] < best["gear_efficiency"]
+
+
+def test_the_design_torque_is_never_below_either_method():
+    # a simulated 1 s peak of 100 N m with a grid error of 5 against the semi-analytic band's top
+    assert design_torque({"peak_1s_Nm": 100.0, "model_peak_1s_top_Nm": 120.0}, 5.0) == {
+        "design_Nm": 120.0, "design_from": "semi-analytic band's top"}
+    assert design_torque({"peak_1s_Nm": 100.0, "model_peak_1s_top_Nm": 90.0}, 5.0) == {
+        "design_Nm": 105.0, "design_from": "1 s peak + grid error"}
+    assert design_torque({"peak_1s_Nm": 100.0}, None) == {"design_Nm": 100.0, "design_from": "1 s peak"}

@@ -29,7 +29,9 @@ class CaseLoad:
     (None: unknown). ``operating``: a condition the machine is run in (it sizes the motor).
     ``start_Nm`` is the torque a start must overcome: an operator stops and restarts anywhere
     along the path (a quilt rolled part way up to ventilate), so the loads take the larger of the
-    start-up's torque and the design peak (:func:`quiltroll.sizing_loads.case_loads`)."""
+    start-up's torque and the design peak (:func:`quiltroll.sizing_loads.case_loads`). ``recurs``:
+    the peak comes back every turn (a roll-up of more than one turn; None of the row's turns:
+    assumed so), so it is no occasional overload (:func:`quiltroll.motors.requirements`)."""
 
     name: str
     operating: bool
@@ -40,6 +42,7 @@ class CaseLoad:
     areal_density_kg_m2: float
     radius_m: float | None = None
     climb_s: float | None = None
+    recurs: bool = True
 
 
 def given_tube(sc) -> tubes.Tube:
@@ -177,7 +180,7 @@ def _requirements(loads: list[CaseLoad], n: int, lim: motors.MotorLimits, gear: 
     for c in loads:
         if not c.operating:
             continue
-        req = motors.requirements(motors.Duty(c.rms_Nm / n, c.design_Nm / n, c.start_Nm / n, c.climb_s), lim)
+        req = motors.requirements(motors.Duty(c.rms_Nm / n, c.design_Nm / n, c.start_Nm / n, c.climb_s, c.recurs), lim)
         req["starting"] *= gear.efficiency / gear.start_efficiency
         for k, v in req.items():
             if v > required.get(k, -math.inf):

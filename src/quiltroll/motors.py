@@ -47,12 +47,14 @@ def rated_output_torque_Nm(power_W: float, output_speed_rad_s: float, efficiency
 class Duty:
     """What one motor's gearbox output sees in a condition [N m]: ``rms_Nm`` over the roll-up (the
     thermal load), ``peak_Nm`` the design peak (the 1 s peak plus its grid error), ``start_Nm`` the
-    largest torque of the start-up, and ``climb_s`` [s] how long the peak lasts (None: unknown)."""
+    largest torque of the start-up, and ``climb_s`` [s] how long the peak lasts (None: unknown);
+    ``recurs``: the peak comes back every turn of the roll."""
 
     rms_Nm: float
     peak_Nm: float
     start_Nm: float
     climb_s: float | None = None
+    recurs: bool = False
 
 
 @dataclass(frozen=True)
@@ -76,13 +78,14 @@ def requirements(duty: Duty, lim: MotorLimits) -> dict[str, float]:
     - ``thermal``: the thermal factor times the roll-up's RMS torque (an S1 rating against the
       duty's RMS: no credit for the short daily running of an S2/S3 duty, IEC 60034-1);
     - ``overload``: the design peak within the 60 % excess torque of IEC 60034-1 for 15 s, where the
-      peak lasts no longer (else at rated torque);
+      peak lasts no longer and does not recur (the standard's excess torque is an occasional
+      withstand, clause 9.5); a peak that lasts longer, or comes back every turn, at rated torque;
     - ``breakdown``: the peak below the breakdown torque at the lowest voltage;
     - ``starting``: the start-up's torque below the locked-rotor torque at the lowest voltage (at
       the gearbox's running efficiency: :mod:`quiltroll.drive_design` scales it to the efficiency
       from rest)."""
     v2 = lim.voltage_min ** 2
-    short = duty.climb_s is None or duty.climb_s <= OVERLOAD_S
+    short = not duty.recurs and (duty.climb_s is None or duty.climb_s <= OVERLOAD_S)
     return {"thermal": lim.thermal_factor * duty.rms_Nm,
             "overload": duty.peak_Nm / (OVERLOAD_TORQUE if short else 1.0),
             "breakdown": duty.peak_Nm / (lim.breakdown_factor * v2),

@@ -75,8 +75,22 @@ def condition_row(sc: Scenario, cond: conditions.Condition, res: Result) -> dict
         # the second method on the same scenario (quiltroll.roll_model): its 1 s peak, and the run's
         # over it where the run wound the quilt (its summary's ratio)
         "model_peak_1s_Nm": (s.roll_model or {}).get("peak_1s_Nm"),
+        "model_peak_1s_top_Nm": _band_top(s.roll_model or {}),
         "sim_over_model": (s.roll_model or {}).get("sim_over_model_peak_1s"),
+        "turns": _turns(sc, float(up_ch["t_s"][-1])) if len(tq) else None,
     }
+
+
+def _band_top(figures: dict) -> float | None:
+    """The top of the semi-analytic roll's band of 1 s peaks (:func:`quiltroll.roll_model.band`),
+    else its own 1 s peak (a rigid quilt has no band)."""
+    band = figures.get("peak_1s_band_Nm")
+    return band[1] if band else figures.get("peak_1s_Nm")
+
+
+def _turns(sc: Scenario, roll_up_s: float) -> float:
+    """The shaft's turns over a roll-up of ``roll_up_s`` [s] at the drive's speed."""
+    return roll_up_s * sc.drive.speed_deg_s / 360.0
 
 
 QUICK_STOP = "semi-analytic"
@@ -93,6 +107,8 @@ def model_row(sc: Scenario, cond: conditions.Condition, points_per_turn: int = r
     inp = roll_model.RollInputs.from_scenario(sc)
     ch = roll_model.roll_up(inp, build_profile(sc.greenhouse, sc.base_dir), release=True, points_per_turn=points_per_turn)
     m = roll_model.summarize(ch)
+    if math.isfinite(inp.compression_modulus_Pa):  # a felt quilt: the band of the model's two open assumptions
+        m.update(roll_model.band(inp, build_profile(sc.greenhouse, sc.base_dir), own=(m["peak_1s_Nm"], m["mean_torque_Nm"])))
     up = ch["phase"] == 0
     static = theory.theory_curve(sc.replace(theory={"rolling_resistance_k": 0.0}))
     row = {"condition": cond.name, "operating": cond.operating, "areal_density_kg_m2": sc.quilt.areal_density_kg_m2, "peak_Nm": m["peak_Nm"],
@@ -103,19 +119,34 @@ def model_row(sc: Scenario, cond: conditions.Condition, points_per_turn: int = r
            "climb_s": roll_model.quasi_static(inp, ch)["climb_s"],
            "theory_peak_Nm": m["max_theory_torque_Nm"], "k_fitted": None, "holding_Nm": m["holding_Nm"],
            "static_holding_Nm": float(static["theory_torque_Nm"].max()), "released": True, "stop": QUICK_STOP,
-           "model_peak_1s_Nm": m["peak_1s_Nm"], "sim_over_model": None}
+           "model_peak_1s_Nm": m["peak_1s_Nm"], "model_peak_1s_top_Nm": _band_top(m), "sim_over_model": None,
+           "turns": _turns(sc, m["t_wound_s"])}
     return with_grid_error(row, None, sc.n_rows, None), ch
 
 
 def with_grid_error(row: dict, coarse_row: dict | None, rows: int, coarse_rows: int | None) -> dict:
     """A condition's row with the grid error of its 1 s peak (:mod:`quiltroll.grid_error`): the
     companion's 1 s peak on ``coarse_rows`` rows (``coarse_row``, None where it has none), the
-    estimate ``grid_error_1s_Nm`` and the design torque ``design_Nm``, the 1 s peak plus that
-    error, on which the motor's peak criteria and the shaft are judged."""
+    estimate ``grid_error_1s_Nm`` and the design torque ``design_Nm``, on which the motor's peak
+    criteria, the gearbox and the shaft are judged: the larger of the 1 s peak plus that error and
+    the top of the semi-analytic roll's band (``model_peak_1s_top_Nm``; issue 39: the two methods
+    disagree at full scale, so neither alone sizes), ``design_from`` saying which."""
     peak, coarse = row["peak_1s_Nm"], (coarse_row or {}).get("peak_1s_Nm")
     err = abs(peak - coarse) if peak is not None and coarse is not None else None
     return dict(row, rows=rows, companion_rows=coarse_rows, companion_peak_1s_Nm=coarse, grid_error_1s_Nm=err,
-                design_Nm=None if peak is None else peak + (err or 0.0))
+                **design_torque(row, err))
+
+
+def design_torque(row: dict, err: float | None) -> dict:
+    """``design_Nm``, the larger of a row's 1 s peak plus its grid error ``err`` and the top of the
+    semi-analytic roll's band, and ``design_from``, which of the two it is (None without a peak)."""
+    peak, top = row["peak_1s_Nm"], row.get("model_peak_1s_top_Nm")
+    if peak is None:
+        return {"design_Nm": None, "design_from": None}
+    own = peak + (err or 0.0)
+    if top is not None and top > own:
+        return {"design_Nm": top, "design_from": "semi-analytic band's top"}
+    return {"design_Nm": own, "design_from": "1 s peak + grid error" if err is not None else "1 s peak"}
 
 
 def case_loads(rows: list[dict]) -> list[drive_design.CaseLoad]:
@@ -127,9 +158,10 @@ def case_loads(rows: list[dict]) -> list[drive_design.CaseLoad]:
             continue
         held = [h for h in (r["holding_Nm"], r["static_holding_Nm"]) if h is not None]
         restart = max(r["start_Nm"], r["design_Nm"])  # a stop and a restart may come anywhere on the path
+        turns = r.get("turns")
         out.append(drive_design.CaseLoad(r["condition"], bool(r.get("operating", True)), r["rms_Nm"], r["design_Nm"],
                                          restart, max(held) if held else 0.0, r["areal_density_kg_m2"],
-                                         r.get("peak_radius_m"), r.get("climb_s")))
+                                         r.get("peak_radius_m"), r.get("climb_s"), recurs=turns is None or turns > 1.0))
     return out
 
 

@@ -133,7 +133,7 @@ def _unfinished(rows: list[dict]) -> str:
 
 COND_COLS = [("condition", "condition", ""), ("areal_density_kg_m2", "quilt [kg/m^2]", ".1f"),
              ("peak_Nm", "peak [N m]", ".0f"), ("peak_1s_Nm", "1 s peak [N m]", ".0f"),
-             ("grid_error_1s_Nm", "grid error [N m]", ".0f"), ("design_Nm", "design [N m]", ".0f"),
+             ("grid_error_1s_Nm", "grid error [N m]", ".0f"), ("design_Nm", "design [N m]", ".0f"), ("design_from", "design from", ""),
              ("rms_Nm", "RMS [N m]", ".0f"), ("mean_Nm", "mean [N m]", ".0f"), ("start_Nm", "start [N m]", ".0f"),
              ("climb_s", "climb [s]", ".1f"), ("roll_up_s", "roll-up [s]", ".0f"),
              ("theory_peak_Nm", "Eq. 13 peak [N m]", ".0f"), ("model_peak_1s_Nm", "semi-analytic 1 s peak [N m]", ".0f"),

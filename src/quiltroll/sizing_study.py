@@ -21,7 +21,8 @@ from quiltroll import (atomic, conditions, design_search, drive_design, grid_err
 from quiltroll.errors import ScenarioError
 from quiltroll.result import Result
 from quiltroll.scenario import Scenario
-from quiltroll.sizing_loads import case_loads, condition_row, model_row, tube_suffix, under, with_grid_error
+from quiltroll.sizing_loads import (case_loads, condition_row, design_torque, model_row, tube_suffix, under,
+                                    with_grid_error)
 
 
 @dataclass
@@ -127,7 +128,7 @@ def _condition_rows(out: Path, conds, scs: dict, coarse: dict, results: dict, su
         row = with_grid_error(condition_row(sc, c, res), coarse_row, sc.n_rows,
                               coarse[key].n_rows if key in coarse else None)
         if grid_errors is not None and grid_errors.get(c.name) is not None and row["peak_1s_Nm"] is not None:
-            row.update(grid_error_1s_Nm=grid_errors[c.name], design_Nm=row["peak_1s_Nm"] + grid_errors[c.name])
+            row.update(grid_error_1s_Nm=grid_errors[c.name], **design_torque(row, grid_errors[c.name]))
         rows.append(row)
     return rows
 
