@@ -120,11 +120,14 @@ CONSOLE_ERRORS: dict[int, list[str]] = {}
 on any (issue 29)."""
 
 
-def _open(browser, url: str):
+def _open(browser, url: str, on_page=None):
     """A new browser context and its page at ``url`` (1400 x 1000, 30 s timeouts); the page's
-    console errors and uncaught exceptions are kept in :data:`CONSOLE_ERRORS`."""
+    console errors and uncaught exceptions are kept in :data:`CONSOLE_ERRORS`. ``on_page(page)``
+    runs before the page loads (to listen to its websocket from the start)."""
     ctx = browser.new_context(viewport={"width": 1400, "height": 1000}, accept_downloads=True)
     pg = ctx.new_page()
+    if on_page is not None:
+        on_page(pg)
     errors = CONSOLE_ERRORS.setdefault(id(pg), [])
     pg.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
     pg.on("pageerror", lambda exc: errors.append(f"uncaught: {exc}"))

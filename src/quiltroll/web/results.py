@@ -11,6 +11,7 @@ import pandas as pd
 from nicegui import ui
 
 from quiltroll import report, sizing_report
+from quiltroll.errors import ScenarioError
 from quiltroll.web import figures, jobs, labels, runs, safety
 
 def _rows_table(rows: list[dict], columns, testid: str, wrap: bool = False) -> None:
@@ -22,8 +23,13 @@ def _rows_table(rows: list[dict], columns, testid: str, wrap: bool = False) -> N
         "w-full")
 
 
-def _png(path: Path, width: str = "100%"):
-    data = base64.b64encode(path.read_bytes()).decode()
+def _png(folder: Path, path: Path, width: str = "100%"):
+    """The picture at ``path`` in run folder ``folder``, inlined, if it is a file inside the folder
+    (:func:`quiltroll.web.safety.inside`); a link out of it is named, not read."""
+    real = safety.inside(folder, path.relative_to(folder))
+    if real is None:
+        return ui.label(f"{path.name}: not shown (not a file inside the run folder)").classes("text-warning text-sm")
+    data = base64.b64encode(real.read_bytes()).decode()
     return ui.image(f"data:image/png;base64,{data}").style(f"width: {width}").props(f"alt={path.name}")
 
 
@@ -66,13 +72,13 @@ def show_run(folder: Path, on_animate=None) -> None:
         ui.label("side view and snapshots").classes("text-bold")
         with ui.row().classes("w-full gap-2"):
             for p in pics:
-                _png(p, "32%" if p.name != "sideview.png" else "60%")
+                _png(folder, p, "32%" if p.name != "sideview.png" else "60%")
 
 
 def _case_curves(folder: Path) -> dict[str, pd.DataFrame]:
     out = {}
-    for sub in sorted(p for p in folder.iterdir() if p.is_dir()):
-        if (sub / "timeseries.csv").exists():
+    for sub in sorted(p for p in folder.iterdir() if p.is_dir() and not p.is_symlink()):
+        if safety.inside(folder, Path(sub.name) / "timeseries.csv") is not None:
             out[sub.name] = runs.timeseries(sub)
     return out
 
@@ -91,17 +97,18 @@ def show_study(folder: Path, kind: str) -> None:
     ui.label(f"{'Table 2' if kind == 'table2' else 'convergence'} study {folder.name}").classes("text-lg").props(
         "data-testid=result-title")
     _zip_link(folder.name)
-    _table(pd.read_csv(folder / ("table2.csv" if kind == "table2" else "convergence.csv")), "study-table")
+    _table(pd.read_csv(safety.must_be_inside(folder, "table2.csv" if kind == "table2" else "convergence.csv")),
+           "study-table")
     curves = _case_curves(folder)
     if curves:
         ui.plotly(figures.overlay(curves)).classes("w-full")
     for png in ("fig9_overlay.png", "convergence.png"):
         if (folder / png).exists():
-            _png(folder / png, "70%")
+            _png(folder, folder / png, "70%")
 
 
 def show_sizing(folder: Path) -> None:
-    info = json.loads((folder / "sizing.json").read_text())
+    info = json.loads(safety.must_be_inside(folder, "sizing.json").read_text())
     ui.label(f"sizing {folder.name}").classes("text-lg").props("data-testid=result-title")
     _zip_link(folder.name)
     ui.markdown(info["answer"]).props("data-testid=sizing-answer")
@@ -109,13 +116,13 @@ def show_sizing(folder: Path) -> None:
     if info.get("condition_rows"):
         _rows_table(info["condition_rows"], sizing_report.COND_COLS, "sizing-conditions")
     for png in sorted(folder.glob("torque_*.png")):
-        _png(png, "48%")
+        _png(folder, png, "48%")
 
 
 def sizing_answer(folder: Path, prefix: str) -> None:
     """A sizing's answer paragraph and its designs, one per layout (the first page's side-by-side
     view; testids ``PREFIX-answer`` and ``PREFIX-table``)."""
-    info = json.loads((folder / "sizing.json").read_text())
+    info = json.loads(safety.must_be_inside(folder, "sizing.json").read_text())
     ui.markdown(info["answer"]).props(f"data-testid={prefix}-answer")
     cols = [c for c in sizing_report.DESIGN_COLS if c[0] in SHORT_DESIGN]
     _rows_table(info["rows"], cols, f"{prefix}-table", wrap=True)  # half the page wide: cells wrap
@@ -136,6 +143,13 @@ def show(runs_dir: Path, name: str, on_animate=None) -> None:
     kind = runs.kind_of(folder)
     label = runs.meta(folder).get("label") or labels.folder_label(folder)
     ui.label(label).classes("text-h6").props("data-testid=result-label")  # what the user called it
+    try:
+        _show_kind(folder, kind, on_animate)
+    except ScenarioError as exc:  # a file of the folder that links out of it: named, never read
+        ui.label(safety.message(exc)).classes("text-negative").props("data-testid=result-refused")
+
+
+def _show_kind(folder: Path, kind: str, on_animate) -> None:
     if kind == "run":
         show_run(folder, on_animate)
     elif kind in ("table2", "convergence"):

@@ -58,8 +58,9 @@ def kind_of(folder: Path) -> str:
 
 
 def meta(folder: Path) -> dict:
+    path = safety.inside(folder, jobs.META)
     try:
-        return json.loads((folder / jobs.META).read_text())
+        return json.loads(path.read_text()) if path is not None else {}
     except (OSError, ValueError):
         return {}
 
@@ -78,7 +79,10 @@ def listing(runs_dir: str | Path) -> list[RunInfo]:
         kind = kind_of(p)
         status = m.get("status", "")
         if kind == "run" and not status:
-            status = json.loads((p / "summary.json").read_text()).get("stop_reason", "")
+            try:
+                status = summary(p).get("stop_reason", "")
+            except ScenarioError:  # a summary that links out of the folder: listed, never read
+                status = "unreadable"
         mtime = p.stat().st_mtime
         when = m.get("submitted")
         out.append(RunInfo(p.name, kind, m.get("label") or labels.folder_label(p), status, mtime,
@@ -97,19 +101,22 @@ def overlay_text(info: RunInfo) -> str:
 
 
 def summary(folder: Path) -> dict:
-    return json.loads((folder / "summary.json").read_text())
+    return json.loads(safety.must_be_inside(folder, "summary.json").read_text())
 
 
 def timeseries(folder: Path) -> pd.DataFrame:
-    return pd.read_csv(folder / "timeseries.csv")
+    return pd.read_csv(safety.must_be_inside(folder, "timeseries.csv"))
 
 
 def theory_path(folder: Path) -> dict | None:
     """The theory on the ideal roll path (Eq. 13) for the run's resolved scenario."""
     from quiltroll import scenario_io, theory
 
+    path = safety.inside(folder, "scenario.toml")
+    if path is None:
+        return None
     try:
-        sc = scenario_io.load(folder / "scenario.toml")
+        sc = scenario_io.load(path)
     except Exception:  # noqa: BLE001 -- a folder from another version: the plot goes without it
         return None
     return theory.theory_curve(sc)
@@ -119,9 +126,9 @@ def pictures(folder: Path) -> list[Path]:
     """The run's side view and snapshots (PNG), as ``quiltroll run`` wrote them."""
     pics = [folder / "sideview.png"] if (folder / "sideview.png").exists() else []
     snaps = folder / "snapshots"
-    if snaps.is_dir():
+    if snaps.is_dir() and not snaps.is_symlink():
         pics += sorted(snaps.glob("*.png"))
-    return pics
+    return pics  # each read through safety.inside (results._png): a link out is named, not read
 
 
 ZIP_CHUNK_BYTES = 1024 * 1024

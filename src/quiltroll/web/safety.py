@@ -53,10 +53,30 @@ def file_in(folder: Path, name: str) -> Path | None:
     ``/etc/passwd`` named like a picture is not served)."""
     if not isinstance(name, str) or not RUN_NAME.match(name):
         return None
+    return inside(folder, name)
+
+
+def inside(folder: Path, rel: str | Path) -> Path | None:
+    """The file at ``rel`` (relative, no ``..``) under run folder ``folder``, resolved, if it is a
+    plain file whose resolved path stays inside the resolved folder; else None. The one rule of
+    every file the web app reads from a run folder: ``/media``, ``/download`` and the Results page."""
+    rel = Path(rel)
+    if rel.is_absolute() or ".." in rel.parts or not rel.parts:
+        return None
     root = Path(folder).resolve()
-    path = (root / name).resolve()
+    path = (root / rel).resolve()
     if not path.is_relative_to(root) or not path.is_file():
         return None
+    return path
+
+
+def must_be_inside(folder: Path, rel: str | Path) -> Path:
+    """:func:`inside`, or a ScenarioError naming the file that links out of the run folder (or is
+    missing)."""
+    path = inside(folder, rel)
+    if path is None:
+        raise ScenarioError("run", f"{Path(folder).name}/{rel} is not a file inside the run folder (a link out of "
+                                   "it is never read)")
     return path
 
 
