@@ -81,3 +81,23 @@ def test_the_design_torque_is_never_below_either_method():
     assert design_torque({"peak_1s_Nm": 100.0, "model_peak_1s_top_Nm": 90.0}, 5.0) == {
         "design_Nm": 105.0, "design_from": "1 s peak + grid error"}
     assert design_torque({"peak_1s_Nm": 100.0}, None) == {"design_Nm": 100.0, "design_from": "1 s peak"}
+
+
+def test_a_sizing_stopped_part_way_says_so_first_and_gives_no_answer(tmp_path):
+    # the small 1:5 case's two conditions, each with its companion on half the rows, one worker: a stop
+    # requested as the first run ends leaves the rest stopped part way or not run
+    from quiltroll import scenario_io, sizing_study
+
+    p = tmp_path / "s.toml"
+    p.write_text("[quilt]\nlength_m = 1.0\nrows = 20\ngrid = \"reduced\"\n[greenhouse]\napron_m = 0.0\n"
+                 "[conditions.dry]\n[conditions.wet]\n")
+    base, conds = scenario_io.load_conditions(str(p))
+    ended = []
+    res = sizing_study.size(tmp_path / "o", base, sizing_study.chosen(conds), jobs=1,
+                            on_done=lambda *a: ended.append(a[0]), should_stop=lambda: bool(ended))
+    assert res.interrupted or res.not_run
+    answer = json.loads((tmp_path / "o" / "sizing.json").read_text())["answer"]
+    assert answer.startswith("**Not an answer: this sizing was stopped before it finished** (cancelled, or interrupted)")
+    assert "For this greenhouse" not in answer and "no second simulation needed" not in answer
+    assert "not confirmed" in answer or "no design meets every limit" in answer
+    assert "SIGINT" not in answer

@@ -58,7 +58,7 @@ def stop_words(reason: str) -> str:
     if reason == "duration":
         return "the run reached its set duration"
     if reason == "interrupted":
-        return "the run was interrupted (SIGINT or SIGTERM); everything up to then is kept"
+        return "the run was stopped before its end (cancelled, or interrupted); everything up to then is kept"
     if reason.startswith("diverged"):
         return f"the run diverged ({reason.partition(': ')[2]}); everything up to then is kept"
     return reason

@@ -61,9 +61,30 @@ def _cases_text(sc, crow: list[dict]) -> str:
                if other else "") + ".")
 
 
-def answer(sc, designs: dict, crow: list[dict], confirm: dict | None, quick: bool = False) -> str:
+def stopped_text(crow: list[dict], stopped, not_run, companion: str) -> str:
+    """The opening of a sizing stopped before it finished (empty if it was not): what ran to its
+    end, what was stopped part way, what never ran, in the user's words; the conditions'
+    companions (names ending in ``companion``) are counted with their condition."""
+    if not stopped and not not_run:
+        return ""
+    own = lambda names: sorted(n for n in names if not n.endswith(companion))  # noqa: E731
+    half = lambda names: sorted(n.removesuffix(companion) for n in names if n.endswith(companion))  # noqa: E731
+    cut, never = own(stopped), own(not_run)
+    done = [r["condition"] for r in crow if r["condition"] not in cut and r["condition"] not in never]
+    short = half(stopped) + half(not_run)
+    parts = ([f"ran to its end: {', '.join(done)}"] if done else []) + (
+        [f"stopped part way: {', '.join(cut)}"] if cut else []) + ([f"not run: {', '.join(never)}"] if never else []) + (
+        [f"the grid-error companion (half the rows) not finished: {', '.join(short)}"] if short else [])
+    return ("**Not an answer: this sizing was stopped before it finished** (cancelled, or interrupted); "
+            + "; ".join(parts) + ". Run it again to the end for a design. On what ran alone: ")
+
+
+def answer(sc, designs: dict, crow: list[dict], confirm: dict | None, quick: bool = False, opening: str = "") -> str:
     """The opening paragraph (``quick``: the loads on another tube came from the semi-analytic roll
-    again, not from a simulation)."""
+    again, not from a simulation; ``opening``: :func:`stopped_text` of a sizing stopped part way,
+    which then comes first and is no answer)."""
+    if opening:
+        return opening + _on_what_ran(sc, designs, crow)
     d = best(designs)
     if d is None:
         if not crow:
@@ -85,6 +106,15 @@ def answer(sc, designs: dict, crow: list[dict], confirm: dict | None, quick: boo
     elif d.tube.series == "given":
         text += " The design keeps the simulated tube: no second simulation needed."
     return text + _unfinished(crow)
+
+
+def _on_what_ran(sc, designs: dict, crow: list[dict]) -> str:
+    """The design a stopped sizing's partial loads would give, worded as no answer."""
+    d = best(designs)
+    if d is None:
+        return "no design meets every limit." + _unfinished(crow)
+    return (f"{d.motors} x {d.motor.power_W / 1e3:g} kW ({NAMES[d.layout]}) on {tube_name(d.tube)}, not confirmed."
+            + _unfinished(crow))
 
 
 def unchecked(sc, conds) -> str:

@@ -105,7 +105,8 @@ def size(out_dir: str | Path, base: Scenario, conds: list[conditions.Condition],
         designs, confirm = {lay: drive_design.lightest(base, loads, lay) for lay in layouts}, None
     else:
         designs, confirm = _settle(base, crow, layouts, simulate)
-    text = sizing_report.answer(base, designs, crow, confirm) + sizing_report.unchecked(base, conds)
+    opening = sizing_report.stopped_text(crow, stopped, not_run, COMPANION)
+    text = sizing_report.answer(base, designs, crow, confirm, opening=opening) + sizing_report.unchecked(base, conds)
     sizing_report.write(out, base, conds, designs, crow, text, stopped, not_run, confirm=confirm)
     return SizingResult([d.row() for d in designs.values() if d], text, results, stopped, not_run, crow)
 
