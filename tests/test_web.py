@@ -206,6 +206,20 @@ def test_upload_roof_csv_and_toml_round_trip(page, tmp_path):
     expect(page.get_by_test_id("toml-error")).to_contain_text("scenario upload: malformed TOML")
 
 
+def test_an_upload_the_browser_refuses_says_why(page, tmp_path):
+    # issue 40 item 8: a 30-byte .txt on the TOML uploader said "must be at most 64 kB"
+    txt = tmp_path / "notes.txt"
+    txt.write_text("thickness_m = 0.02 # 30 bytes\n")
+    page.get_by_test_id("toml-upload").locator("input[type=file]").set_input_files(str(txt))
+    expect(page.get_by_test_id("toml-error")).to_have_text("scenario upload: must be a .toml file")
+    big = tmp_path / "big.toml"
+    big.write_text("#" * (65 * 1024))
+    page.get_by_test_id("toml-upload").locator("input[type=file]").set_input_files(str(big))
+    expect(page.get_by_test_id("toml-error")).to_have_text("scenario upload: must be at most 64 kB")
+    page.get_by_test_id("csv-upload").locator("input[type=file]").set_input_files(str(txt))
+    expect(page.get_by_test_id("csv-error")).to_have_text("greenhouse.profile_csv: must be a .csv file")
+
+
 def test_past_runs_listed_after_a_restart_and_overlaid(browser, tmp_path):
     if _IMPORT_ERROR:
         _missing(_IMPORT_ERROR)

@@ -128,10 +128,10 @@ class Editor:
             ui.select(fields.template_names(), value=fields.PAPER, label="greenhouse template",
                       on_change=lambda e: self._template(e.value)).props("data-testid=template").classes("w-64")
             with ui.column().classes("gap-0"):
-                ui.upload(label="upload scenario TOML", auto_upload=True, max_file_size=safety.MAX_TOML_BYTES,
-                          on_upload=self._upload_toml, on_rejected=lambda: self._toml_failed(
-                              f"scenario upload: must be at most {safety.MAX_TOML_BYTES // 1024} kB")
-                          ).props("accept=.toml data-testid=toml-upload").classes("w-64")
+                up = ui.upload(label="upload scenario TOML", auto_upload=True, max_file_size=safety.MAX_TOML_BYTES,
+                               on_upload=self._upload_toml).props("accept=.toml data-testid=toml-upload").classes("w-64")
+                _on_refusal(up, lambda why: self._toml_failed(
+                    safety.refusal_words("scenario upload", why, ".toml", safety.MAX_TOML_BYTES)))
                 self.toml_error = ui.label("").classes("text-negative text-xs w-64").props("data-testid=toml-error")
             ui.button("download TOML", icon="download", on_click=self._download_toml).props("data-testid=toml-download")
         self.conditions_label = ui.label("").classes("text-sm").props("data-testid=conditions")
@@ -156,11 +156,11 @@ class Editor:
         elif spec.kind == "str":  # greenhouse.profile_csv: uploaded, never a path typed in
             with ui.column().classes("gap-0"):
                 self.csv_label = ui.label("").props("data-testid=csv-state")
-                ui.upload(label="upload roof profile CSV (y_m,z_m)", auto_upload=True,
-                          max_file_size=safety.MAX_CSV_BYTES, on_upload=self._upload_csv,
-                          on_rejected=lambda: self._csv_failed(f"greenhouse.profile_csv: must be at most "
-                                                               f"{safety.MAX_CSV_BYTES // 1024} kB")
-                          ).props("accept=.csv data-testid=csv-upload")
+                up = ui.upload(label="upload roof profile CSV (y_m,z_m)", auto_upload=True,
+                               max_file_size=safety.MAX_CSV_BYTES, on_upload=self._upload_csv
+                               ).props("accept=.csv data-testid=csv-upload")
+                _on_refusal(up, lambda why: self._csv_failed(
+                    safety.refusal_words("greenhouse.profile_csv", why, ".csv", safety.MAX_CSV_BYTES)))
                 self.csv_error = ui.label("").classes("text-negative text-xs").props("data-testid=csv-error")
                 self._show_csv()
             self.widgets[spec.name] = None
@@ -279,3 +279,11 @@ class Editor:
 
     def _download_toml(self) -> None:
         ui.download.content(self.toml_text(), "scenario.toml", media_type="application/toml")
+
+
+def _on_refusal(upload, say) -> None:
+    """Call ``say(reasons)`` when the browser refuses a file for ``upload``: Quasar's ``rejected``
+    event names each file's failed check (``accept``, ``max-file-size``), which NiceGUI's own
+    ``on_rejected`` drops."""
+    upload.on("rejected", lambda e: say(list(e.args or [])),
+              js_handler="(entries) => emit(entries.map(x => x.failedPropValidation))")

@@ -133,6 +133,16 @@ def upload_request_refusal(method: str, path: str, content_length: str | None) -
     return None
 
 
+def refusal_words(what: str, reasons: list[str], suffix: str, limit: int) -> str:
+    """One line for a file the browser refused for ``what``: by its kind (Quasar's ``accept``:
+    not a ``suffix`` file) or by its size (``max-file-size``: over ``limit`` bytes), as the
+    browser said; both where it said neither."""
+    kind, size = f"must be a {suffix} file", f"must be at most {limit // 1024} kB"
+    said = [kind] if "accept" in reasons else []
+    said += [size] if "max-file-size" in reasons else []
+    return f"{what}: {' and '.join(said or [kind, size])}"
+
+
 def check_length(n: int, limit: int, what: str) -> None:
     """An upload of ``n`` bytes must be at most ``limit`` bytes and not empty."""
     if n == 0:
