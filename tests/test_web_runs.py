@@ -16,7 +16,7 @@ import time
 import pytest
 
 from quiltroll import cli
-from webtools import (ENDED, JOB_LIMIT_S, ROOF_ONLY_TOML, _choose, _field, _fill, _IMPORT_ERROR, _missing, _open,
+from webtools import (ENDED, JOB_LIMIT_S, ROOF_ONLY_TOML, _choose, _field, _fill, _IMPORT_ERROR, _missing, _new_job, _open,
                       _quick_scenario, _start, _start_server, _stop_server, _until, expect)
 
 
@@ -174,3 +174,16 @@ def test_runs_tab_rebuilt_from_the_folders_after_a_restart(browser, tmp_path):
         ctx.close()
     finally:
         _stop_server(proc)
+
+
+def test_a_double_click_queues_one_job_and_the_button_comes_back(page):
+    # issue 40 item 5: a double click on start queued two identical jobs
+    _quick_scenario(page)
+    _fill(page, "duration", "1")
+    cards = page.locator(".q-card[data-jobid]")
+    before = cards.count()
+    _until(page, _new_job(page, lambda: page.get_by_test_id("start").dblclick()), "job-state", ENDED)
+    # by the time the first job has ended, a second press's event would long have queued its job
+    assert cards.count() == before + 1
+    page.get_by_test_id("tab-scenario").click()
+    expect(page.get_by_test_id("start")).to_be_enabled()

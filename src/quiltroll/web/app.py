@@ -11,7 +11,7 @@ from quiltroll.errors import ScenarioError
 from quiltroll.web import editor as editor_mod
 from quiltroll.web import jobs, labels, results, routes, runs, safety
 from quiltroll.web import start as start_page
-from quiltroll.web.cards import JobCard, PastCard
+from quiltroll.web.cards import JobCard, PastCard, one_job_a_press
 
 STATE: dict = {"queue": None, "runs_dir": None}
 """The server's one job queue and runs folder (shared by every tab: one queue for all)."""
@@ -121,7 +121,7 @@ def _page() -> None:
                 queued(job)
                 tabs.set_value(t_runs)
 
-            start.on_click(on_start)
+            one_job_a_press(start, on_start)
         with ui.tab_panel(t_runs):
             ui.label("Every tab's jobs share one process pool: a run, or a study's next case, waits until a "
                      "worker is free.").classes("text-sm")

@@ -124,3 +124,15 @@ def past_state(info: runs.RunInfo) -> str:
     if info.status in STATUS_WORDS:
         return state_words(info.status, info.message)
     return f"stopped: {info.status}" if info.status else "no state recorded"
+
+
+def one_job_a_press(button, handler) -> None:
+    """Run ``handler()`` once a press of ``button``: the browser disables the button the moment it
+    is clicked, so a double click sends one event, and the server enables it again once the handler
+    is done (issue 40: a double click queued two identical jobs)."""
+    def pressed() -> None:
+        try:
+            handler()
+        finally:
+            ui.run_javascript(f"const b = getElement({button.id}); if (b) b.$el.disabled = false;")
+    button.on("click", lambda _: pressed(), js_handler="(e) => { e.currentTarget.disabled = true; emit(); }")

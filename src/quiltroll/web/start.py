@@ -61,7 +61,7 @@ class StartPage:
         with ui.row().classes("items-center gap-4"):
             self.confirm = ui.checkbox("confirm by simulation (MuJoCo; about 50 min for 60 m on 2 cores)",
                                        value=True).props("data-testid=house-confirm")
-            ui.button("size", icon="calculate", on_click=self.size).props("data-testid=house-size")
+            cards.one_job_a_press(ui.button("size", icon="calculate").props("data-testid=house-size"), self.size)
             ui.button("open in the full editor", icon="edit", on_click=self._edit).props(
                 "data-testid=house-edit").props("flat")
         self.error = ui.label("").classes("text-negative").props("data-testid=house-error")
