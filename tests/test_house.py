@@ -45,7 +45,14 @@ def test_a_wider_roof_lengthens_the_quilt_by_its_arc():
     ({"thickness_m": 0.0005}, "thickness_m", "quilt thickness: must be at least 0.5 and at most 50 cm; got 0.05 cm"),
     ({"length_m": -3.0}, "length_m", "greenhouse length (along the ridge): must be > 0 and at most 500 m; got -3 m"),
     ({"areal_density_kg_m2": 0.0}, "areal_density_kg_m2", "quilt mass: must be > 0 kg/m^2; got 0 kg/m^2"),
-    ({"span_m": 30.0, "ridge_height_m": 1.0}, "ridge_height_m", "greenhouse.ridge_slope_deg: must be in [0, 1.91)"),
+    # the template's roof leaves the ridge at 10 deg: a 30 m run needs a ridge above 30 tan 10 = 5.29 m
+    ({"span_m": 30.0, "ridge_height_m": 1.0}, "ridge_height_m",
+     "ridge height: must be more than 5.29 m for a 30 m front roof (the template's roof leaves the ridge at 10 deg)"),
+    # issue 40 item 4: the density's bound, 2000 kg/m^3, is 60 kg/m^2 on a 3 cm quilt
+    ({"areal_density_kg_m2": 61.0}, "areal_density_kg_m2", "quilt mass: at most 60 kg/m^2 for a 3 cm quilt; got 61"),
+    # 6.8 tan 10 = 1.199 m; and below 90 deg at the foot, 6.8 tan 50 = 8.10 m
+    ({"ridge_height_m": 0.01}, "ridge_height_m", "ridge height: must be more than 1.2 m for a 6.8 m front roof"),
+    ({"ridge_height_m": 9.0}, "ridge_height_m", "ridge height: must be less than 8.1 m for a 6.8 m front roof"),
 ])
 def test_an_input_out_of_range_is_named_in_its_own_words(change, key, text):
     with pytest.raises(house.HouseError) as info:
@@ -68,3 +75,11 @@ def test_an_input_box_converts_its_display_unit_exactly():
         house.value("length_m", "sixty")
     assert info.value.input == "length_m"
     assert info.value.text == "greenhouse length (along the ridge): must be a number, > 0 and at most 500 m; got 'sixty'"
+
+
+def test_a_thick_quilt_takes_fewer_longer_rows():
+    # issue 40 item 4: 500 m, 50 cm, 50 kg/m^2 put a quilt.rows error on the span. Round fragments at
+    # least 0.25 of the 0.5 m thickness long fit int(8.3 / 0.125) = 66 rows on the 8.3 m quilt
+    h = dataclasses.replace(house.of_template("liaoshen_60x8"), length_m=500.0, thickness_m=0.5,
+                            areal_density_kg_m2=50.0)
+    assert house.scenario_dict(h)["quilt"]["rows"] == 66

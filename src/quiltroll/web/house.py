@@ -158,12 +158,37 @@ def scenario_dict(h: House) -> dict:
         q["thickness_m"] = float(h.thickness_m)
         q["density_kg_m3"] = h.areal_density_kg_m2 / h.thickness_m
         q["length_m"] = round(_front_arc_m(gh) + on_ground_m, 3)
-        q["rows"] = max(2, round(q["length_m"] / row_m))
+        # the template's mean row length, but no fragment shorter than its shape allows at this
+        # thickness (a thicker quilt takes fewer, longer rows)
+        shortest = scenario.MIN_ROW_PER_THICKNESS[q.get("fragment_shape", "box")] * q["thickness_m"]
+        q["rows"] = max(2, min(round(q["length_m"] / row_m), int(q["length_m"] / shortest + 1e-9)))
         shaft["mass_kg"] = round(per_m * gh["length_m"], 1)
         scenario.from_dict(d)
     except ScenarioError as exc:
-        raise HouseError(exc, at) from None
+        raise _in_words(HouseError(exc, at), h) from None
     return d
+
+
+def _in_words(err: HouseError, h: House) -> HouseError:
+    """``err`` said in the inputs' words and units where a whole-scenario field stands for one of
+    them: the quilt's density is its mass over its thickness, the ridge's slope is the template's
+    and must stay below the roof's chord."""
+    mass = h.areal_density_kg_m2
+    if (err.field == "quilt.density_kg_m3" and err.input == "areal_density_kg_m2" and isinstance(mass, (int, float))
+            and math.isfinite(mass) and mass > 0):  # over the density's top (the bottom is said as it is)
+        most = _specs()["quilt.density_kg_m3"].meta["hi"] * h.thickness_m
+        err.text = (f"{words('areal_density_kg_m2')}: at most {most:.4g} {MASS_UNIT} for a "
+                    f"{text('thickness_m', h.thickness_m)} {unit('thickness_m')} quilt; got "
+                    f"{h.areal_density_kg_m2:.4g} {MASS_UNIT}")
+    elif err.field == "greenhouse.ridge_slope_deg" and err.input == "ridge_height_m":
+        slope = math.radians(fields.template_dict(h.template)["greenhouse"]["ridge_slope_deg"])
+        # the arc is convex while the ridge's slope stays below the chord's, atan(H / W), and its
+        # foot below 90 deg: 2 atan(H / W) - slope < 90 deg (geometry.fit_arc)
+        least, most = h.span_m * math.tan(slope), h.span_m * math.tan((math.pi / 2 + slope) / 2)
+        bound = f"more than {least:.3g} m" if h.ridge_height_m <= least else f"less than {most:.3g} m"
+        err.text = (f"{words('ridge_height_m')}: must be {bound} for a {h.span_m:g} m front roof (the template's "
+                    f"roof leaves the ridge at {math.degrees(slope):g} deg); got {h.ridge_height_m:g} m")
+    return err
 
 
 def label(h: House) -> str:
