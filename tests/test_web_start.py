@@ -23,6 +23,11 @@ def test_the_first_page_says_what_the_tool_does_and_sizes_a_60m_house(home, tmp_
     expect(home.get_by_test_id("house-length_m")).to_have_value("60")
     expect(home.get_by_test_id("house-thickness_m")).to_have_value("3")  # cm
     _shot(home, "first_page")
+    # the simulation takes hours at full scale: not asked for unless ticked (issue 40 item 5)
+    expect(home.get_by_test_id("house-confirm")).to_contain_text("hours on 2 cores")
+    assert home.get_by_test_id("house-confirm").get_attribute("aria-checked") == "false"
+    home.get_by_test_id("house-confirm").click()
+    expect(home.get_by_test_id("house-confirm")).to_have_attribute("aria-checked", "true")
     home.get_by_test_id("house-size").click()
     # at once: the semi-analytic roll's answer, the very paragraph `quiltroll size --quick` writes
     _wait_state(home, "quick-state", r"semi-analytic: finished")

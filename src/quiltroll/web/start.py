@@ -25,8 +25,8 @@ of small fragments rolled up by the shaft (MuJoCo), beside the paper's theory an
 roll of the felt.
 
 Here: pick a template, change the numbers of your house and press **size**. The answer on the
-semi-analytic roll comes in seconds; the simulation that confirms it takes minutes to an hour and
-appears beside it when it ends.
+semi-analytic roll comes in seconds; the simulation that confirms it (tick **confirm by simulation**)
+takes hours for a full-scale house and appears beside it when it ends.
 
 The other jobs, on the **Scenario** tab (every field of the scenario): **run** simulates one roll-up
 and release (torque, slope, snapshots); **convergence study** reruns it on finer grids; **Table 2
@@ -59,8 +59,11 @@ class StartPage:
                     f"data-testid=house-{key} dense hint='{house.allowed(key)}'").classes("w-56")
                 self.inputs[key].without_auto_validation()
         with ui.row().classes("items-center gap-4"):
-            self.confirm = ui.checkbox("confirm by simulation (MuJoCo; about 50 min for 60 m on 2 cores)",
-                                       value=True).props("data-testid=house-confirm")
+            # off by default: a full-scale sizing's simulations take hours on 2 cores (bench/NOTES.md:
+            # the 60 m template's icy roll-up and release alone took 2371 s)
+            self.confirm = ui.checkbox("confirm by simulation (MuJoCo: hours on 2 cores for a full-scale house; "
+                                       "one 60 m roll-up and release alone takes about 40 min)",
+                                       value=False).props("data-testid=house-confirm")
             cards.one_job_a_press(ui.button("size", icon="calculate").props("data-testid=house-size"), self.size)
             ui.button("open in the full editor", icon="edit", on_click=self._edit).props(
                 "data-testid=house-edit").props("flat")
