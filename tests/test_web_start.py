@@ -73,3 +73,11 @@ def test_the_full_editor_opens_on_the_house(home):
     home.get_by_test_id("house-edit").click()
     expect(home.get_by_test_id("quilt.width_m")).to_have_value(re.compile(r"^90(\.0)?$"))
     expect(home.get_by_test_id("greenhouse.length_m")).to_have_value(re.compile(r"^90(\.0)?$"))
+    # issue 40 item 6: the editor names the house's template, not the paper's default, and a 2 kg/m^2
+    # quilt 3 cm thick as 66.6667 kg/m^3, not 66.66666666666667
+    expect(home.get_by_test_id("template")).to_have_value("liaoshen_60x8")
+    home.get_by_test_id("tab-size").click()
+    home.get_by_test_id("house-areal_density_kg_m2").fill("2")
+    home.get_by_test_id("house-edit").click()
+    expect(home.get_by_test_id("quilt.density_kg_m3")).to_have_value("66.6667")
+    expect(home.get_by_test_id("greenhouse.length_m")).to_have_value(re.compile(r"^90(\.0)?$"))  # kept

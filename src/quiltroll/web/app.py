@@ -44,9 +44,8 @@ def _page() -> None:
             picker.value = name
         tabs.set_value(t_res)
 
-    def edit(d: dict) -> None:  # the first page's scenario in the full editor
-        ed.set_values(d)
-        ed.set_conditions({})
+    def edit(d: dict, template: str) -> None:  # the first page's scenario in the full editor
+        ed.load_house(d, template)
         tabs.set_value(t_edit)
 
     with ui.tab_panels(tabs, value=t_size).classes("w-full"):

@@ -26,6 +26,8 @@ class Editor:
         self.specs = fields.specs()
         self.values: dict[str, dict] = fields.template_dict(fields.PAPER)
         self.template = fields.PAPER
+        self.template_select = None  # the template picker, once built
+        self._quiet = False  # True while the picker is set without loading its template
         """The template (or uploaded TOML's name) the form was last loaded from (a job's default label)."""
         self.folder = Path(tempfile.mkdtemp(prefix="quiltroll-web-"))  # the uploaded roof CSV lives here
         self.widgets: dict[str, object] = {}
@@ -125,8 +127,10 @@ class Editor:
 
     def build(self) -> None:
         with ui.row().classes("items-end gap-4"):
-            ui.select(fields.template_names(), value=fields.PAPER, label="greenhouse template",
-                      on_change=lambda e: self._template(e.value)).props("data-testid=template").classes("w-64")
+            self.template_select = ui.select(
+                fields.template_names(), value=fields.PAPER, label="greenhouse template",
+                on_change=lambda e: None if self._quiet else self._template(e.value)).props(
+                "data-testid=template").classes("w-64")
             with ui.column().classes("gap-0"):
                 up = ui.upload(label="upload scenario TOML", auto_upload=True, max_file_size=safety.MAX_TOML_BYTES,
                                on_upload=self._upload_toml).props("accept=.toml data-testid=toml-upload").classes("w-64")
@@ -217,6 +221,19 @@ class Editor:
             self.csv_label.set_text(f"profile_csv: uploaded, {n} points"
                                     + ("" if self.values["greenhouse"]["profile"] == "points"
                                        else ' (used with profile = "points")'))
+
+    def load_house(self, d: dict, template: str) -> None:
+        """The first page's scenario ``d``, built on ``template``: its values, the template's notes,
+        and the template named in the picker (without loading the template over the values)."""
+        self._quiet = True
+        try:
+            if self.template_select is not None:
+                self.template_select.set_value(template)
+        finally:
+            self._quiet = False
+        self.set_values(d, fields.template_notes(template))
+        self.set_conditions({})
+        self._loaded(template)
 
     def _template(self, name: str) -> None:
         try:

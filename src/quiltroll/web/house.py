@@ -156,7 +156,8 @@ def scenario_dict(h: House) -> dict:
         at = None  # what fails from here on is the whole scenario's (an arc, a density), said as it is
         q["width_m"] = gh["length_m"]
         q["thickness_m"] = float(h.thickness_m)
-        q["density_kg_m3"] = h.areal_density_kg_m2 / h.thickness_m
+        # to 6 digits, as a person would type it (2 kg/m^2 on 3 cm: 66.6667, not 66.66666666666667)
+        q["density_kg_m3"] = float(f"{h.areal_density_kg_m2 / h.thickness_m:.6g}")
         q["length_m"] = round(_front_arc_m(gh) + on_ground_m, 3)
         # the template's mean row length, but no fragment shorter than its shape allows at this
         # thickness (a thicker quilt takes fewer, longer rows)

@@ -36,10 +36,10 @@ study** repeats the paper's four quilt cases; **sizing** is this page's job on a
 
 
 class StartPage:
-    """The first tab's form and answers; ``on_edit(dict)`` opens the full editor on a scenario dict,
+    """The first tab's form and answers; ``on_edit(dict, template)`` opens the full editor on a scenario dict,
     ``on_queued(job)`` tells the page a job was queued."""
 
-    def __init__(self, queue: jobs.JobQueue, runs_dir: Path, on_edit: Callable[[dict], None],
+    def __init__(self, queue: jobs.JobQueue, runs_dir: Path, on_edit: Callable[[dict, str], None],
                  on_queued: Callable[[jobs.Job], None]):
         self.queue, self.runs_dir, self.on_edit, self.on_queued = queue, runs_dir, on_edit, on_queued
         self.inputs: dict[str, ui.input] = {}
@@ -105,11 +105,11 @@ class StartPage:
 
     def _edit(self) -> None:
         try:
-            _, d = self.house()
+            h, d = self.house()
         except house.HouseError as exc:
             self._fail(exc)
             return
-        self.on_edit(d)
+        self.on_edit(d, h.template)
 
     def size(self) -> None:
         try:
