@@ -389,3 +389,14 @@ def test_a_short_runs_torque_axis_fits_its_data_not_the_whole_roll_ups_theory():
     lo, hi = layout["yaxis"]["range"]
     assert lo <= 0.0 and 260.0 <= hi < 300.0  # the data with 5 % of its span (260 N m) to spare
     assert layout["xaxis"]["range"] == [0.0, 3.0]
+
+
+def test_a_run_done_is_whole_on_its_bar():
+    # issue 40 item 6: a run that wound its quilt at 80 s of the 120 s its total allows (1.5 x the
+    # theory's time) stopped its bar at 80 / 120 = 67 %
+    job = jobs.Job("1", "run", "r", "r", status="running", t_s=80.0, total_s=120.0)
+    assert job.fraction == pytest.approx(80.0 / 120.0)
+    job.status = "done"
+    assert job.fraction == 1.0
+    job.status = "cancelled"  # a cancelled run shows how far it got
+    assert job.fraction == pytest.approx(80.0 / 120.0)

@@ -104,7 +104,10 @@ class Job:
     @property
     def fraction(self) -> float:
         """How much of the job is done, 0 to 1: simulated time of total for a run; for a study, its
-        cases done plus the running cases' fractions, of all its cases."""
+        cases done plus the running cases' fractions, of all its cases. A job done is whole (a run
+        that wound its quilt ends before the 1.5x of the theory's time its total allows for)."""
+        if self.status == "done":
+            return 1.0
         if self.n_cases:
             return min((self.cases_done + sum(self.running.values())) / self.n_cases, 1.0)
         return min(self.t_s / self.total_s, 1.0) if self.total_s else 0.0
