@@ -83,6 +83,10 @@ def test_no_file_that_links_out_of_a_run_folder_reaches_the_results_page(browser
             _show(pg, name)
             expect(before).to_be_attached()
             assert frames and not leaked(), name  # none of its bytes reached the page
+            if name == "run-links":  # issue 40 item 6: the summary's values wrap, none clipped at 1400 px
+                width = pg.evaluate("() => { const m = document.querySelector("
+                                    "'[data-testid=run-summary] .q-table__middle'); return [m.scrollWidth, m.clientWidth]; }")
+                assert width[0] <= width[1], width
             for pic in refused:  # and each link named as not shown
                 expect(pg.get_by_text(f"{pic}: not shown (not a file inside the run folder)")).to_be_visible()
         _show(pg, "run-summary")

@@ -57,7 +57,7 @@ def show_run(folder: Path, on_animate=None) -> None:
         with ui.column().classes("w-1/3"):
             ui.label("summary (as report.md gives it)").classes("text-bold")
             _rows_table(report.run_summary_rows(s), (("quantity", "quantity", ""), ("value", "value", "")),
-                        "run-summary")
+                        "run-summary", wrap=True)
             for w in s.get("warnings", []):
                 ui.label(f"warning: {w}").classes("text-warning text-sm")
         with ui.column().classes("w-2/3"):
