@@ -41,6 +41,12 @@ def test_the_first_page_says_what_the_tool_does_and_sizes_a_60m_house(home, tmp_
     expect(rows).to_have_count(len(info["rows"]))
     best = min(info["rows"], key=lambda r: r["cost"] if r["feasible"] else float("inf"))
     expect(home.get_by_test_id("quick-table")).to_contain_text(best["motor_governing"])  # the governing case
+    # issue 40 item 6: at 800 px the table of designs is whole (it was cut after "tube" in half the page)
+    home.set_viewport_size({"width": 800, "height": 1000})
+    js = ("() => { const m = document.querySelector('[data-testid=quick-table] .q-table__middle'); "
+          "return m.scrollWidth <= m.clientWidth; }")
+    home.wait_for_function(js)
+    home.set_viewport_size({"width": 1400, "height": 1000})
     # the simulation waits its turn or runs, reporting its cases; cancelled, it shows what it has
     _wait_state(home, "sim-state", r"simulated: (waiting in the queue|running)")
     _shot(home, "first_page_answer")

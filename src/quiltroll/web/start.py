@@ -68,12 +68,14 @@ class StartPage:
             ui.button("open in the full editor", icon="edit", on_click=self._edit).props(
                 "data-testid=house-edit").props("flat")
         self.error = ui.label("").classes("text-negative").props("data-testid=house-error")
-        with ui.row().classes("w-full no-wrap items-start gap-6"):
-            with ui.column().classes("w-1/2"):
+        # side by side from 1024 px; below that one above the other (at 800 px the table of designs
+        # ran 577 px wide in a 368 px half)
+        with ui.row().classes("w-full flex-wrap lg:flex-nowrap items-start gap-6"):
+            with ui.column().classes("w-full lg:w-1/2"):
                 ui.label("at once: the semi-analytic roll").classes("text-bold")
                 self.quick_state = ui.label("").classes("text-sm").props("data-testid=quick-state")
                 self.quick_box = ui.column().classes("w-full")
-            with ui.column().classes("w-1/2"):
+            with ui.column().classes("w-full lg:w-1/2"):
                 ui.label("confirmed: the simulation (MuJoCo)").classes("text-bold")
                 self.sim_state = ui.label("").classes("text-sm").props("data-testid=sim-state")
                 self.sim_box = ui.column().classes("w-full")
