@@ -181,7 +181,10 @@ def test_a_double_click_queues_one_job_and_the_button_comes_back(page):
     _quick_scenario(page)
     _fill(page, "duration", "1")
     cards = page.locator(".q-card[data-jobid]")
+    page.get_by_test_id("tab-runs").click()  # a tab's panel is in the page only while it is shown
+    expect(page.get_by_text("Every tab's jobs share one process pool")).to_be_visible()
     before = cards.count()
+    page.get_by_test_id("tab-scenario").click()
     _until(page, _new_job(page, lambda: page.get_by_test_id("start").dblclick()), "job-state", ENDED)
     # by the time the first job has ended, a second press's event would long have queued its job
     assert cards.count() == before + 1
