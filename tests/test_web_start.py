@@ -41,6 +41,14 @@ def test_the_first_page_says_what_the_tool_does_and_sizes_a_60m_house(home, tmp_
     expect(rows).to_have_count(len(info["rows"]))
     best = min(info["rows"], key=lambda r: r["cost"] if r["feasible"] else float("inf"))
     expect(home.get_by_test_id("quick-table")).to_contain_text(best["motor_governing"])  # the governing case
+    # issue 40 item 6: a reloaded page shows the house and its answer again (it cleared them)
+    sim_job = home.get_by_test_id("last-job").get_attribute("data-job")  # the page's own record goes with it
+    home.get_by_test_id("house-length_m").fill("61")  # typed, not sized: the reload shows the house sized
+    home.reload()
+    home.wait_for_function("window.did_handshake === true")
+    home.evaluate("window.quiltrollTestPage = true")
+    expect(home.get_by_test_id("quick-answer")).to_have_text(answer)
+    expect(home.get_by_test_id("house-length_m")).to_have_value("60")
     # issue 40 item 6: at 800 px the table of designs is whole (it was cut after "tube" in half the page)
     home.set_viewport_size({"width": 800, "height": 1000})
     js = ("() => { const m = document.querySelector('[data-testid=quick-table] .q-table__middle'); "
@@ -51,7 +59,7 @@ def test_the_first_page_says_what_the_tool_does_and_sizes_a_60m_house(home, tmp_
     _wait_state(home, "sim-state", r"simulated: (waiting in the queue|running)")
     _shot(home, "first_page_answer")
     home.get_by_test_id("tab-runs").click()
-    card = home.locator(f'.q-card[data-jobid="{home.get_by_test_id("last-job").get_attribute("data-job")}"]')
+    card = home.locator(f'.q-card[data-jobid="{sim_job}"]')
     card.get_by_test_id("job-cancel").click()
     home.get_by_test_id("tab-size").click()
     _wait_state(home, "sim-state", r"simulated: cancelled")
@@ -59,6 +67,7 @@ def test_the_first_page_says_what_the_tool_does_and_sizes_a_60m_house(home, tmp_
 
 
 def test_an_input_out_of_range_is_shown_on_that_input(home):
+    before = home.get_by_test_id("quick-state").inner_text()  # the server's last sizing, if any (reloads keep it)
     home.get_by_test_id("house-thickness_m").fill("0.1")
     home.get_by_test_id("house-size").click()
     msg = "quilt thickness: must be at least 0.5 and at most 50 cm; got 0.1 cm"
@@ -71,7 +80,7 @@ def test_an_input_out_of_range_is_shown_on_that_input(home):
         "greenhouse length (along the ridge): must be a number")
     expect(home.locator('label.q-field:has([data-testid="house-thickness_m"]) .q-field__messages')).not_to_contain_text(
         "must")
-    expect(home.get_by_test_id("quick-state")).to_have_text("")  # nothing was queued
+    expect(home.get_by_test_id("quick-state")).to_have_text(before)  # nothing was queued
 
 
 def test_the_full_editor_opens_on_the_house(home):

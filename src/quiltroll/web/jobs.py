@@ -226,6 +226,9 @@ class JobQueue:
         self._events: dict[str, object] = {}
         self._futures: dict[str, Future] = {}
         self._drivers: list[threading.Thread] = []
+        self.last_house: tuple | None = None
+        """The first page's last sizing on this server: its house, quick job and simulated job (or
+        None), so that a reloaded page shows it again."""
 
     def submit(self, kind: str, toml_text: str, profile_csv: Path | None = None, duration_s: float | None = None,
                options: dict | None = None, label: str = "") -> Job:

@@ -80,9 +80,18 @@ class StartPage:
                 self.sim_state = ui.label("").classes("text-sm").props("data-testid=sim-state")
                 self.sim_box = ui.column().classes("w-full")
         self._load(names[0])
+        if self.queue.last_house is not None:  # a reloaded page: the house last sized, and its answers
+            h, self.quick, self.sim = self.queue.last_house
+            self._show_house(h)
         ui.timer(0.5, self.tick)
 
     # --- the form ----------------------------------------------------------------------------
+
+    def _show_house(self, h: house.House) -> None:
+        """The form showing house ``h`` (its template picked without loading the template's numbers)."""
+        self.template.set_value(h.template)  # loads the template's numbers ...
+        for key, _, _ in house.INPUTS:  # ... then the house's own
+            self.inputs[key].value = house.text(key, getattr(h, key))
 
     def _load(self, name: str) -> None:
         h = house.of_template(name)
@@ -127,6 +136,7 @@ class StartPage:
         except Exception as exc:  # noqa: BLE001 -- one line, never a traceback
             self.error.set_text(f"cannot size: {safety.message(exc)}")
             return
+        self.queue.last_house = (h, self.quick, self.sim)
         self.on_queued(self.sim or self.quick)
         self.shown.clear()
         self.quick_box.clear()
