@@ -64,6 +64,9 @@ def test_the_first_page_says_what_the_tool_does_and_sizes_a_60m_house(home, tmp_
     home.get_by_test_id("tab-size").click()
     _wait_state(home, "sim-state", r"simulated: cancelled")
     expect(home.get_by_test_id("quick-answer")).to_have_text(answer)  # still there, beside it
+    # issue 40 item 1: the cancelled sizing says so first, and gives no design as the answer
+    expect(home.get_by_test_id("sim-answer")).to_contain_text("Not an answer: this sizing was stopped before it finished")
+    expect(home.get_by_test_id("sim-answer")).not_to_contain_text("For this greenhouse")
 
 
 def test_an_input_out_of_range_is_shown_on_that_input(home):

@@ -111,6 +111,8 @@ def answer(sc, designs: dict, crow: list[dict], confirm: dict | None, quick: boo
 def _on_what_ran(sc, designs: dict, crow: list[dict]) -> str:
     """The design a stopped sizing's partial loads would give, worded as no answer."""
     d = best(designs)
+    if not crow:
+        return "no condition ran past its start-up."
     if d is None:
         return "no design meets every limit." + _unfinished(crow)
     return (f"{d.motors} x {d.motor.power_W / 1e3:g} kW ({NAMES[d.layout]}) on {tube_name(d.tube)}, not confirmed."
