@@ -252,7 +252,7 @@ def evaluate(sc, loads: list[CaseLoad], layout: str, family: str, t: tubes.Tube,
             choice = motors.MotorChoice(power_W, motors.rated_output_torque_Nm(power_W, omega, gear.efficiency), required)
         stall = mo.breakdown_factor * choice.rated_Nm if choice is not None else math.inf  # per motor, at the output
         gchecks, worst = _gear_checks(sc, loads, n, gear, worms, at, stall)
-        sizes = [w_k for w_k in (sizes or [0] * len(worms))]
+        sizes = list(sizes or [0] * len(worms))
         grow = [j for j, u in enumerate(worst) if u > 1.0 + 1e-9 and sizes[j] + 1 < len(worm_rating.CENTRE_DISTANCES_M)]
         if not grow:
             break

@@ -105,10 +105,11 @@ def model_row(sc: Scenario, cond: conditions.Condition, points_per_turn: int = r
     from quiltroll.geometry import build_profile
 
     inp = roll_model.RollInputs.from_scenario(sc)
-    ch = roll_model.roll_up(inp, build_profile(sc.greenhouse, sc.base_dir), release=True, points_per_turn=points_per_turn)
+    profile = build_profile(sc.greenhouse, sc.base_dir)
+    ch = roll_model.roll_up(inp, profile, release=True, points_per_turn=points_per_turn)
     m = roll_model.summarize(ch)
     if math.isfinite(inp.compression_modulus_Pa):  # a felt quilt: the band of the model's two open assumptions
-        m.update(roll_model.band(inp, build_profile(sc.greenhouse, sc.base_dir), own=(m["peak_1s_Nm"], m["mean_torque_Nm"])))
+        m.update(roll_model.band(inp, profile, own=(m["peak_1s_Nm"], m["mean_torque_Nm"])))
     up = ch["phase"] == 0
     static = theory.theory_curve(sc.replace(theory={"rolling_resistance_k": 0.0}))
     row = {"condition": cond.name, "operating": cond.operating, "areal_density_kg_m2": sc.quilt.areal_density_kg_m2, "peak_Nm": m["peak_Nm"],

@@ -14,7 +14,8 @@ import pandas as pd
 from quiltroll import atomic, conditions, motors, report, runfolder, sweep
 from quiltroll.drive_design import NAMES, Design, tube_name
 
-CRITERIA = {"thermal": "thermal duty (RMS torque)", "overload": "overload (1.6 x rated for 15 s)",
+CRITERIA = {"thermal": "thermal duty (RMS torque)",
+            "overload": "peak torque (rated; 1.6 x rated for 15 s only for a peak that neither recurs nor lasts longer)",
             "breakdown": "breakdown torque at the lowest voltage",
             "starting": "restart torque at the lowest voltage and the worm's friction at rest",
             "gear_duty": "gearbox duty (service factor x RMS, AGMA 6034 rating)",
@@ -190,9 +191,10 @@ def _method(sc, quick: bool) -> str:
     sf = motors.service_factor(sz.hours_per_day, sz.load_class)
     return (("Loads from the semi-analytic roll (quiltroll.roll_model), no simulation. " if quick else
              "Loads from the simulations; the design torque is the 1 s peak plus its grid error (a companion on "
-             "half the rows). ")
+             "half the rows), or the semi-analytic band's top where that is larger. ")
             + f"Motor: rated torque through the gearbox covers the roll-up's RMS torque, "
-            f"the design peak within 1.6 x rated (IEC 60034-1, 15 s), breakdown ({sc.motor.breakdown_factor:g} x rated) "
+            f"the design peak (within 1.6 x rated, IEC 60034-1's 15 s, only where it neither recurs every turn nor "
+            f"lasts longer), breakdown ({sc.motor.breakdown_factor:g} x rated) "
             f"and the restart within locked-rotor torque at the worm's efficiency from rest (friction "
             f"{sz.worm_friction_static:g}): {sc.motor.locked_rotor_factor:g} x rated, both at {sz.voltage_min:.0%} voltage. Gearbox: each worm stage "
             f"the smallest centre distance whose AGMA 6034 rating carries the AGMA service factor {sf:g} "

@@ -26,9 +26,9 @@ class Editor:
         self.specs = fields.specs()
         self.values: dict[str, dict] = fields.template_dict(fields.PAPER)
         self.template = fields.PAPER
+        """The template (or uploaded TOML's name) the form was last loaded from (a job's default label)."""
         self.template_select = None  # the template picker, once built
         self._quiet = False  # True while the picker is set without loading its template
-        """The template (or uploaded TOML's name) the form was last loaded from (a job's default label)."""
         self.folder = Path(tempfile.mkdtemp(prefix="quiltroll-web-"))  # the uploaded roof CSV lives here
         self.widgets: dict[str, object] = {}
         self.tooltips: dict[str, object] = {}

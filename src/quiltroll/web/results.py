@@ -78,8 +78,9 @@ def show_run(folder: Path, on_animate=None) -> None:
 def _case_curves(folder: Path) -> dict[str, pd.DataFrame]:
     out = {}
     for sub in sorted(p for p in folder.iterdir() if p.is_dir() and not p.is_symlink()):
-        if safety.inside(folder, Path(sub.name) / "timeseries.csv") is not None:
-            out[sub.name] = runs.timeseries(sub)
+        path = safety.inside(folder, Path(sub.name) / "timeseries.csv")
+        if path is not None:
+            out[sub.name] = pd.read_csv(path)
     return out
 
 

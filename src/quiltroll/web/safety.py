@@ -59,7 +59,8 @@ def file_in(folder: Path, name: str) -> Path | None:
 def inside(folder: Path, rel: str | Path) -> Path | None:
     """The file at ``rel`` (relative, no ``..``) under run folder ``folder``, resolved, if it is a
     plain file whose resolved path stays inside the resolved folder; else None. The one rule of
-    every file the web app reads from a run folder: ``/media``, ``/download`` and the Results page."""
+    every file the web app reads from a run folder: ``/media`` and the Results page (the zip of
+    ``/download`` skips every link)."""
     rel = Path(rel)
     if rel.is_absolute() or ".." in rel.parts or not rel.parts:
         return None
