@@ -51,8 +51,12 @@ def test_a_stages_geometry_and_speeds():
     st = worm_rating.stage(0.160, 100.0, math.radians(5.0), 137.0)
     assert st.wheel_m / st.worm_m == pytest.approx(100.0 * math.tan(math.radians(5.0)), rel=1e-12)
     assert st.worm_m + st.wheel_m == pytest.approx(0.320, rel=1e-12)
-    # sliding speed: the worm's pitch circle at 137 r/min over cos(lead)
-    assert st.sliding_m_s == pytest.approx(math.pi * st.worm_m * 137.0 / 60.0 / math.cos(math.radians(5.0)))
+    # sliding speed, from the kinematics of the mesh: the two pitch-line speeds are at right angles
+    # (crossed axes), so the flanks slide at the length of their difference, sqrt(v_worm^2 + v_wheel^2),
+    # the wheel turning at 137 / 100 r/min
+    v_worm = math.pi * st.worm_m * 137.0 / 60.0
+    v_wheel = math.pi * st.wheel_m * 137.0 / 100.0 / 60.0
+    assert st.sliding_m_s == pytest.approx(math.hypot(v_worm, v_wheel), rel=1e-12)
     # a helical-worm box's worm turns at the motor's speed over the helical stages: 1425 / (3.23 x 3.23)
     box = gearbox.design("helical_worm", 1043.0, math.radians(5.0), 0.15, 0.05)
     assert box.input_rpm(1425.0)[-1] == pytest.approx(1425.0 / 10.43, rel=1e-12)
